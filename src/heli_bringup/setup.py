@@ -1,0 +1,33 @@
+import glob
+import os
+
+from setuptools import find_packages, setup
+
+package_name = 'heli_bringup'
+
+# The shared configuration lives at the repository root (config/); it is installed
+# into share/heli_bringup/config so that an installed tree finds it without the checkout.
+here = os.path.dirname(os.path.abspath(__file__))
+config_root = os.path.relpath(os.path.join(here, '..', '..', 'config'), here)
+config_files = []
+for sub in ('', 'vehicles', 'presets', 'scenarios'):
+    files = sorted(glob.glob(os.path.join(config_root, sub, '*.yaml')))
+    if files:
+        config_files.append((os.path.join('share', package_name, 'config', sub).rstrip('/'), files))
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ] + config_files,
+    install_requires=['numpy', 'scipy', 'PyYAML', 'heli_plant', 'heli_slow_ctrl', 'heli_fast_ctrl', 'heli_traj'],
+    zip_safe=True,
+    maintainer='heli-fc developers',
+    maintainer_email='dev@heli-fc.invalid',
+    description=open('package.xml').read().split('<description>')[1].split('</description>')[0],
+    license='Apache-2.0',
+    entry_points={'console_scripts': ['heli = heli_bringup.cli:main']},
+)

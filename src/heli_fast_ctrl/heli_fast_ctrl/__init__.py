@@ -1,0 +1,1 @@
+"""Fast time-scale (attitude) controller, ROS-free core (see :mod:`heli_fast_ctrl.law`)."""

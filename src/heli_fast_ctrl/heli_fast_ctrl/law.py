@@ -1,0 +1,96 @@
+"""Fast time-scale controller: attitude PD on the error states (Eq. 12), pseudo-controls
+U4 = phi_ddot, U5 = theta_ddot, U6 = psi_ddot (Eq. 16), inverted through the Euler
+kinematics (Eq. 17) and the TMAN moment model (Eqs. 28-29) into lateral cyclic,
+longitudinal cyclic and pedal.
+
+In the paper the commanded attitude is constant in the fast time scale, so the error
+rates are the Euler rates themselves. ``FastGains.rate_feedforward`` (not in the paper)
+instead uses the commanded attitude rates and accelerations when the caller gives them.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+from heli_plant.rotations import euler_rates, wrap_pi
+from heli_plant.vehicle import VehicleParams
+
+
+@dataclass(frozen=True)
+class FastGains:
+    """kp [1/s^2], kd [1/s]: s^2 + kd s + kp on each Euler error (Eq. 25)."""
+
+    kp: float
+    kd: float
+
+    def __post_init__(self):
+        if not (self.kp > 0.0 and self.kd > 0.0):
+            raise ValueError(f'fast gains must be positive, got kp={self.kp}, kd={self.kd}')
+
+
+def pseudo_controls(x: Sequence[float], att_c: Sequence[float], gains: FastGains,
+                    att_rate_c: Sequence[float] = (0.0, 0.0, 0.0),
+                    att_acc_c: Sequence[float] = (0.0, 0.0, 0.0)) -> tuple[float, float, float]:
+    """(U4, U5, U6) = commanded (phi_ddot, theta_ddot, psi_ddot) [rad/s^2] (Eqs. 12, 16, 25).
+
+    x: plant state; att_c: commanded (phi, theta, psi) [rad]; att_rate_c [rad/s] and
+    att_acc_c [rad/s^2]: commanded Euler rates and accelerations (zero in the paper).
+    The yaw error is wrapped to (-pi, pi].
+    """
+    phi, theta, psi, p, q, r = x[6], x[7], x[8], x[9], x[10], x[11]
+    phi_dot, theta_dot, psi_dot = euler_rates(phi, theta, p, q, r)
+    kp, kd = gains.kp, gains.kd
+    u4 = att_acc_c[0] - kp * (phi - att_c[0]) - kd * (phi_dot - att_rate_c[0])
+    u5 = att_acc_c[1] - kp * (theta - att_c[1]) - kd * (theta_dot - att_rate_c[1])
+    u6 = att_acc_c[2] - kp * wrap_pi(psi - att_c[2]) - kd * (psi_dot - att_rate_c[2])
+    return u4, u5, u6
+
+
+def body_accel_for(x: Sequence[float], U4: float, U5: float, U6: float) -> tuple[float, float, float]:
+    """Body angular acceleration (p_dot, q_dot, r_dot) [rad/s^2; FRD] that gives the Euler
+    accelerations (U4, U5, U6) = (phi_ddot, theta_ddot, psi_ddot) at state x (Eq. 17)."""
+    phi, theta, p, q, r = x[6], x[7], x[9], x[10], x[11]
+    phi_dot, theta_dot, psi_dot = euler_rates(phi, theta, p, q, r)
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    p_dot = U4 - U6 * st - psi_dot * theta_dot * ct
+    q_dot = (U5 * cf - theta_dot * phi_dot * sf + U6 * sf * ct
+             + psi_dot * phi_dot * cf * ct - psi_dot * theta_dot * sf * st)
+    r_dot = (-U5 * sf - theta_dot * phi_dot * cf + U6 * cf * ct
+             - psi_dot * phi_dot * sf * ct - psi_dot * theta_dot * cf * st)
+    return p_dot, q_dot, r_dot
+
+
+def invert_moments(x: Sequence[float], p_dot: float, q_dot: float, r_dot: float,
+                   mapping: VehicleParams) -> tuple[float, float, float]:
+    """(lateral cyclic, longitudinal cyclic, pedal) [rad] giving the body angular
+    acceleration (p_dot, q_dot, r_dot) [rad/s^2; FRD] in the mapping's model (Eq. 29)."""
+    vn, ve, vd = x[3], x[4], x[5]
+    phi, theta, psi, p, q, r = x[6], x[7], x[8], x[9], x[10], x[11]
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
+    u_b = ct * cp * vn + ct * sp * ve - st * vd
+    v_b = (sf * st * cp - cf * sp) * vn + (sf * st * sp + cf * cp) * ve + sf * ct * vd
+    d = mapping.derivatives_at(math.sqrt(vn * vn + ve * ve + vd * vd))
+    lat = (p_dot - d[4] * p - d[5] * v_b) / d[6]
+    lon = (q_dot - d[7] * q - d[8] * u_b) / d[9]
+    ped = (r_dot - d[10] * r - d[11] * v_b - d[12] * p) / d[13]
+    return lat, lon, ped
+
+
+def fast_control(x: Sequence[float], att_c: Sequence[float], collective_c: float,
+                 gains: FastGains, mapping: VehicleParams,
+                 att_rate_c: Sequence[float] = (0.0, 0.0, 0.0),
+                 att_acc_c: Sequence[float] = (0.0, 0.0, 0.0)) -> tuple[float, float, float, float]:
+    """One evaluation of the fast loop.
+
+    x: plant state; att_c: commanded attitude [rad]; collective_c: the slow loop's
+    collective [rad], passed through. Returns the control command
+    (lateral_cyclic, longitudinal_cyclic, collective, pedal) [rad].
+    """
+    u4, u5, u6 = pseudo_controls(x, att_c, gains, att_rate_c, att_acc_c)
+    pd, qd, rd = body_accel_for(x, u4, u5, u6)
+    lat, lon, ped = invert_moments(x, pd, qd, rd, mapping)
+    return lat, lon, float(collective_c), ped

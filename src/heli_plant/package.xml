@@ -1,0 +1,15 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>heli_plant</name>
+  <version>0.1.0</version>
+  <description>TMAN-like helicopter plant: 12-state rigid body, quasi-static linear aerodynamics (Heiges, Menon and Schrage), closed-form trim, actuators, RK4.</description>
+  <maintainer email="dev@heli-fc.invalid">heli-fc developers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>python3-numpy</exec_depend>
+  <test_depend>python3-pytest</test_depend>
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,1 @@
+"""Slow time-scale (position) controller, ROS-free core (see :mod:`heli_slow_ctrl.law`)."""

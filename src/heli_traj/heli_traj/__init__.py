@@ -1,0 +1,1 @@
+"""Trajectory smoother and scenarios, ROS-free core."""

@@ -1,0 +1,83 @@
+"""Scenarios: a path, how long to fly it, where to start, from ``config/scenarios/*.yaml``.
+
+File form (ROS parameter file; parallel arrays because ROS parameters have no lists
+of lists)::
+
+    heli_traj:
+      ros__parameters:
+        scenario:
+          name: slalom
+          description: "..."
+          duration_s: 45.0          # simulated time
+          settle_time_s: 5.0        # metrics are computed after this time
+          waypoints_n_m: [...]      # north [m]
+          waypoints_e_m: [...]      # east [m]
+          waypoints_alt_m: [...]    # altitude, up [m] (stored as NED down = -alt)
+          speeds_kt: [...]          # speed at each waypoint [kt]
+          hold_heading_deg: 0.0     # heading of a single-waypoint (hover) path
+          initial_offset_ned_m: [0.0, 0.0, 0.0]   # start position minus path start [m; NED]
+
+The aircraft starts trimmed in straight and level flight at the path's initial
+speed and heading, displaced by ``initial_offset_ned_m``.
+"""
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+
+from heli_plant.config import ConfigError, ros_parameters
+from heli_plant.state import KT_TO_MPS
+
+from .smoother import Path
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """name; description; duration_s [s]; settle_time_s [s]; waypoints_N ((k,3) [m; NED]);
+    speeds_mps ((k,) [m/s]); hold_heading [rad]; initial_offset_N ((3,) [m; NED]); source file."""
+
+    name: str
+    description: str
+    duration_s: float
+    settle_time_s: float
+    waypoints_N: tuple[tuple[float, float, float], ...]
+    speeds_mps: tuple[float, ...]
+    hold_heading: float
+    initial_offset_N: tuple[float, float, float]
+    source: str
+
+    def path(self) -> Path:
+        return Path(self.waypoints_N, self.speeds_mps, self.hold_heading)
+
+
+def load_scenario(path: str | os.PathLike) -> Scenario:
+    """Load and check one scenario file; errors name the file and the key."""
+    path = os.fspath(path)
+    root = ros_parameters(path, 'heli_traj')
+    s = root.section('scenario')
+    name = s.text('name')
+    description = s.text('description')
+    duration = s.number('duration_s', lo=0.0, lo_open=True)
+    settle = s.number('settle_time_s', lo=0.0)
+    if settle >= duration:
+        raise s.error('settle_time_s', f'must be below duration_s ({duration}), got {settle}')
+    n = s.numbers('waypoints_n_m')
+    k = len(n)
+    e = s.numbers('waypoints_e_m', length=k)
+    alt = s.numbers('waypoints_alt_m', length=k)
+    speeds_kt = s.numbers('speeds_kt', length=k, lo=0.0)
+    if k > 1 and min(speeds_kt) <= 0.0:
+        raise s.error('speeds_kt', 'must all be > 0 when there is more than one waypoint')
+    heading = math.radians(s.number('hold_heading_deg'))
+    offset = s.numbers('initial_offset_ned_m', length=3)
+    s.done()
+    root.done()
+    scenario = Scenario(name, description, duration, settle,
+                        tuple((a, b, -c) for a, b, c in zip(n, e, alt)),
+                        tuple(v * KT_TO_MPS for v in speeds_kt), heading, offset, path)
+    try:
+        scenario.path()
+    except ValueError as exc:
+        raise ConfigError(f'{path}: scenario.waypoints: {exc}') from None
+    return scenario
