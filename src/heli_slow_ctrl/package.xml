@@ -7,6 +7,7 @@
   <maintainer email="dev@heli-fc.invalid">heli-fc developers</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>heli_plant</exec_depend>
+  <exec_depend>heli_traj</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>

@@ -205,3 +205,17 @@ def trim_level(params: VehicleParams, speed_mps: float, heading: float = 0.0,
     x[8] = heading
     u = np.array([0.0, -d[8] * u_body / d[9], 0.0, 0.0])
     return x, u
+
+
+def plant_step(t: float, x: Sequence[float], u_prev: Sequence[float], u_cmd: Sequence[float],
+               dt: float, params: VehicleParams) -> tuple[list[float], ActuatorResult]:
+    """One plant sample: actuators move toward the held command, then RK4 over dt [s].
+
+    t [s]; x: state at t; u_prev: actuator positions before this step [rad];
+    u_cmd: control command held over [t, t + dt) [rad]. Returns (state at t + dt,
+    actuator result). Raises NonFiniteStateError if the new state is not finite.
+    """
+    act = actuate(u_prev, u_cmd, dt, params)
+    x_next = rk4_step(t, x, act.u, dt, params)
+    check_finite(t + dt, x_next)
+    return x_next, act

@@ -2,34 +2,32 @@
 collective law (Eqs. 15, 27).
 
 The slow loop asks for the inertial acceleration U = (U1, U2, U3) and turns it into a
-commanded attitude and collective such that, at that attitude (the fast states having
-"already reached their steady-state values"),
+commanded attitude and collective following the paper step by step:
 
-    L_IB F/m = (U1, U2, U3 - g) = Ubar          (Eq. 13)
+1. body forces Fx/m = Xu u, Fy/m = Yv v from the mapping's model at the *current*
+   state ("found from the aerodynamic model", Eq. 26);
+2. Fz/m from the magnitude condition ||F/m|| = ||Ubar|| (Eqs. 14-15), Ubar = (U1, U2,
+   U3 - g), with the sign of U3bar; the collective from Eq. 27 with the current w;
+3. the wind frame from the commanded velocity (Eq. 22), zero sideslip, and the two
+   remaining angles from Eqs. 20-21: with Ubar' = L_2(theta_W) L_3(psi_W) Ubar = (a, b, c),
+   Eq. 21 is a rotation of (b, c) onto (Fy/m, z_W) and Eq. 20 a rotation of (Fx/m, Fz/m)
+   onto (a, z_W), z_W = +/- sqrt(b^2 + c^2 - (Fy/m)^2). The paper iterates these
+   transcendental equations; their exact solutions are two atan2 differences:
+   phi_W = atan2(c, b) - atan2(z_W, Fy/m), alpha = atan2(Fz/m, Fx/m) - atan2(z_W, a);
+4. L_BI = L_BW(alpha) L_WI(psi_W, theta_W, phi_W) (Eq. 23), and its Euler angles.
 
-with the body forces of the mapping's own model (Eq. 26) evaluated at the actual
-air-relative velocity seen in the commanded body axes. The paper reduces Eqs. 20-21 to
-transcendental equations in alpha and phi_W and iterates; with the TMAN force model
-the same conditions have a closed-form solution, used here:
+Then L_IB(commanded) F/m(current state, commanded collective) = Ubar exactly (Eq. 13).
+A request with ||Ubar||^2 < (Fx/m)^2 + (Fy/m)^2 has no solution (Eq. 15): Fz is then
+set to zero, the rotation is the nearest one, and the command is flagged infeasible.
 
-* zero sideslip: the body y axis is normal to the wind-axis direction d (Eq. 22),
-* Eq. 21 (side force): (L_BI Ubar)_y = Yv v  <=>  e_y . (Ubar - Yv v_N) = 0,
-* Eq. 20 (axial force): (L_BI Ubar)_x = Xu u  <=>  e_x . (Ubar - Xu v_N) = 0,
+Hover: the wind angles of Eq. 22 are undefined at zero commanded speed. They
+blend, with a C1 smoothstep weight on the commanded *horizontal* speed, from the
+commanded heading and a level path (at and below ``blend_speed_low``) to the commanded
+velocity direction (at and above ``blend_speed_high``)::
 
-so e_y is along d x (Ubar - Yv v_N), e_x along (Ubar - Xu v_N) x e_y, e_z = e_x x e_y
-(rows of L_BI = L_BW L_WI, Eq. 23). The collective then gives the remaining body Z
-force (Eqs. 15 and 27; the magnitude condition Eq. 14 holds by construction, and the
-sign of Fz is the sign of U3bar as in the paper).
-
-Hover: the wind angles of Eq. 22 are undefined at zero commanded speed. The direction
-d blends, with a C1 smoothstep weight on the commanded *horizontal* speed, from the
-commanded heading (level, at and below ``blend_speed_low``) to the commanded velocity
-direction (at and above ``blend_speed_high``)::
-
-    w      = smoothstep((V_h - V_lo) / (V_hi - V_lo))
-    psi_d  = psi_c + w * wrap(atan2(Ve_c, Vn_c) - psi_c)
-    gam_d  = w * atan2(-Vd_c, V_h)
-    d      = (cos gam_d cos psi_d, cos gam_d sin psi_d, -sin gam_d)
+    w       = smoothstep((V_h - V_lo) / (V_hi - V_lo))
+    psi_W   = psi_c + w * wrap(atan2(Ve_c, Vn_c) - psi_c)
+    theta_W = w * atan2(-Vd_c, V_h)
 
 so the commanded attitude is finite at zero speed, in a pure vertical climb, and
 continuous in the commanded velocity (except when the commanded heading is opposite
@@ -44,8 +42,9 @@ from typing import Sequence
 import numpy as np
 
 from heli_plant.model import z_trim_accel
-from heli_plant.rotations import euler_from_L_BI, wrap_pi
+from heli_plant.rotations import L_BI, euler_from_L_BI, wrap_pi
 from heli_plant.vehicle import VehicleParams
+from heli_traj.smoother import Horizon, interpolate
 
 
 @dataclass(frozen=True)
@@ -76,15 +75,14 @@ class SlowCommand:
     """Output of one slow-loop evaluation.
 
     attitude: commanded (phi, theta, psi) [rad]; collective: commanded deviation [rad];
-    U: pseudo-control (U1, U2, U3) [m/s^2; NED]; degenerate: the inverse kinematics had
-    no unique solution (the command is then wings-level at the commanded heading with
-    the body Z force along Ubar's vertical component).
+    U: pseudo-control (U1, U2, U3) [m/s^2; NED]; infeasible: Eq. 15 (or Eq. 21) had no
+    real solution, the command is the nearest one (see module docstring).
     """
 
     attitude: tuple[float, float, float]
     collective: float
     U: tuple[float, float, float]
-    degenerate: bool
+    infeasible: bool
 
 
 def smoothstep(s: float) -> float:
@@ -96,19 +94,16 @@ def smoothstep(s: float) -> float:
     return s * s * (3.0 - 2.0 * s)
 
 
-def wind_direction(v_c: Sequence[float], psi_c: float, gains: SlowGains) -> np.ndarray:
-    """Unit wind-axis direction d [-; NED] from the commanded velocity [m/s; NED] (Eq. 22),
-    blended to the commanded heading psi_c [rad] near hover (see module docstring)."""
+def wind_angles(v_c: Sequence[float], psi_c: float, gains: SlowGains) -> tuple[float, float]:
+    """Wind-axis heading psi_W and flight-path angle theta_W [rad] from the commanded
+    velocity [m/s; NED] (Eq. 22), blended to the commanded heading psi_c [rad] and a
+    level path near hover (see module docstring)."""
     vn, ve, vd = float(v_c[0]), float(v_c[1]), float(v_c[2])
     vh = math.hypot(vn, ve)
     w = smoothstep((vh - gains.blend_speed_low) / (gains.blend_speed_high - gains.blend_speed_low))
-    if w > 0.0:
-        psi_d = psi_c + w * wrap_pi(math.atan2(ve, vn) - psi_c)
-        gam_d = w * math.atan2(-vd, vh)
-    else:
-        psi_d, gam_d = psi_c, 0.0
-    cg = math.cos(gam_d)
-    return np.array([cg * math.cos(psi_d), cg * math.sin(psi_d), -math.sin(gam_d)])
+    if w == 0.0:
+        return psi_c, 0.0
+    return psi_c + w * wrap_pi(math.atan2(ve, vn) - psi_c), w * math.atan2(-vd, vh)
 
 
 def pseudo_control(p_N: Sequence[float], v_N: Sequence[float], p_c: Sequence[float],
@@ -124,46 +119,51 @@ def pseudo_control(p_N: Sequence[float], v_N: Sequence[float], p_c: Sequence[flo
     return U
 
 
-def invert(U: Sequence[float], v_N: Sequence[float], d: Sequence[float], psi_c: float,
-           mapping: VehicleParams) -> tuple[tuple[float, float, float], float, bool]:
-    """Inverse kinematics and collective (Eqs. 13-15, 18-23, 27).
+def _rot2(theta: float) -> np.ndarray:
+    c, s = math.cos(theta), math.sin(theta)
+    return np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
 
-    U: pseudo-control [m/s^2; NED]; v_N: air-relative velocity [m/s; NED];
-    d: wind-axis direction [-; NED] (unit); psi_c: heading used if degenerate [rad];
-    mapping: the controller's own vehicle model. Returns (attitude [rad], collective [rad],
-    degenerate).
+
+def _rot1(phi: float) -> np.ndarray:
+    c, s = math.cos(phi), math.sin(phi)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, s], [0.0, -s, c]])
+
+
+def _rot3(psi: float) -> np.ndarray:
+    c, s = math.cos(psi), math.sin(psi)
+    return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def invert(U: Sequence[float], x: Sequence[float], psi_w: float, theta_w: float,
+           mapping: VehicleParams) -> tuple[tuple[float, float, float], float, bool]:
+    """Collective law and inverse kinematics (Eqs. 13-15, 18-23, 27).
+
+    U: pseudo-control [m/s^2; NED]; x: plant state (its body velocities give the
+    forces); psi_w, theta_w: wind-axis heading and flight-path angle [rad] (Eq. 22);
+    mapping: the controller's own vehicle model.
+    Returns (commanded attitude [rad], collective [rad], infeasible).
     """
     g = mapping.g
     Ubar = np.array([U[0], U[1], U[2] - g], dtype=float)
-    v = np.asarray(v_N, dtype=float)
-    speed = float(np.linalg.norm(v))
+    v_N = np.asarray(x[3:6], dtype=float)
+    v_B = L_BI(x[6], x[7], x[8]) @ v_N
+    speed = float(np.linalg.norm(v_N))
     der = mapping.derivatives_at(speed)
-    xu, yv, zw, zdc = der[0], der[1], der[2], der[3]
-    sgn = 1.0 if Ubar[2] > 0.0 else -1.0   # sign of Fz is the sign of U3bar (Eq. 15)
-    A = Ubar - xu * v
-    B = Ubar - yv * v
-    ey = np.cross(d, B)
-    ny = float(np.linalg.norm(ey))
-    scale = float(np.linalg.norm(Ubar)) + 1e-12
-    degenerate = ny < 1e-9 * scale
-    if not degenerate:
-        ey *= -sgn / ny
-        ex = np.cross(A, ey)
-        nx = float(np.linalg.norm(ex))
-        degenerate = nx < 1e-9 * scale
-    if degenerate:
-        c, s = math.cos(psi_c), math.sin(psi_c)
-        L = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
-        attitude = (0.0, 0.0, wrap_pi(psi_c))
-    else:
-        ex *= -sgn / nx
-        ez = np.cross(ex, ey)
-        L = np.vstack((ex, ey, ez))
-        attitude = euler_from_L_BI(L)
-    fz = float(L[2] @ Ubar)
-    w_body = float(L[2] @ v)
-    collective = (fz - z_trim_accel(mapping, speed, der) - zw * w_body) / zdc   # Eq. 27
-    return attitude, collective, degenerate
+    fx, fy = der[0] * v_B[0], der[1] * v_B[1]                      # Eq. 26
+    sgn = 1.0 if Ubar[2] > 0.0 else -1.0                           # sign of U3bar
+    r2 = float(Ubar @ Ubar) - fx * fx - fy * fy
+    infeasible = r2 < 0.0
+    fz = sgn * math.sqrt(max(r2, 0.0))                             # Eq. 15
+    collective = (fz - z_trim_accel(mapping, speed, der) - der[2] * v_B[2]) / der[3]  # Eq. 27
+    L_pre = _rot2(theta_w) @ _rot3(psi_w)
+    a, b, c = L_pre @ Ubar                                         # Eq. 18 before the bank
+    zw2 = b * b + c * c - fy * fy
+    infeasible = infeasible or zw2 < 0.0
+    z_w = sgn * math.sqrt(max(zw2, 0.0))
+    phi_w = math.atan2(c, b) - math.atan2(z_w, fy)                 # Eq. 21, beta = 0
+    alpha = math.atan2(fz, fx) - math.atan2(z_w, a)                # Eq. 20, beta = 0
+    L = _rot2(alpha) @ _rot1(phi_w) @ L_pre                        # Eq. 23
+    return euler_from_L_BI(L), collective, infeasible
 
 
 def slow_control(x: Sequence[float], p_c: Sequence[float], v_c: Sequence[float],
@@ -176,6 +176,14 @@ def slow_control(x: Sequence[float], p_c: Sequence[float], v_c: Sequence[float],
     """
     x = np.asarray(x, dtype=float)
     U = pseudo_control(x[0:3], x[3:6], p_c, v_c, a_c, gains)
-    d = wind_direction(v_c, psi_c, gains)
-    attitude, collective, degenerate = invert(U, x[3:6], d, psi_c, mapping)
-    return SlowCommand(attitude, collective, (float(U[0]), float(U[1]), float(U[2])), degenerate)
+    psi_w, theta_w = wind_angles(v_c, psi_c, gains)
+    attitude, collective, infeasible = invert(U, x, psi_w, theta_w, mapping)
+    return SlowCommand(attitude, collective, (float(U[0]), float(U[1]), float(U[2])), infeasible)
+
+
+def slow_tick(t: float, x: Sequence[float], horizon: Horizon, gains: SlowGains,
+              mapping: VehicleParams) -> SlowCommand:
+    """The slow loop's tick at time t [s]: the commanded path interpolated from the last
+    trajectory horizon, then :func:`slow_control`. Used by the batch simulator and the node."""
+    ref = interpolate(horizon, t)
+    return slow_control(x, ref.p, ref.v, ref.a, ref.psi, gains, mapping)

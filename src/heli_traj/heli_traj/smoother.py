@@ -86,7 +86,6 @@ class Path:
         tg = cumulative_simpson(inv_v, x=sg, initial=0.0)
         self._s_of_t = CubicSpline(tg, sg)
         self.duration = float(tg[-1])
-        self._end = [self._point_at_s(0.0), self._point_at_s(self.length)]
 
     def _speed(self, s):
         """Speed [m/s] and dV/ds [1/s] at arc length s [m]."""
@@ -97,38 +96,40 @@ class Path:
         dv = self.speeds[i + 1] - self.speeds[i]
         return self.speeds[i] + dv * h, dv * dh / (s1 - s0)
 
-    def _point_at_s(self, s: float):
-        lam = float(self._lam_of_s(s))
+    def sample_many(self, times) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The commanded path at many times [s]: (p (n,3) [m; NED], v (n,3) [m/s; NED],
+        a (n,3) [m/s^2; NED], psi (n,) [rad])."""
+        t = np.atleast_1d(np.asarray(times, dtype=float))
+        n = t.size
+        if self._static:
+            p = np.tile(self.waypoints[0], (n, 1))
+            z = np.zeros((n, 3))
+            return p, z, z.copy(), np.full(n, self.hold_heading)
+        tc = np.clip(t, 0.0, self.duration)
+        s = np.clip(self._s_of_t(tc), 0.0, self.length)
+        lam = self._lam_of_s(s)
         p = self._spline(lam)
         d1 = self._d1(lam)
         d2 = self._d2(lam)
-        n1 = float(np.linalg.norm(d1))
-        T = d1 / n1
-        kappa = (d2 - (d2 @ T) * T) / (n1 * n1)
-        return p, T, kappa
+        n1 = np.linalg.norm(d1, axis=1)
+        T = d1 / n1[:, None]
+        kappa = (d2 - np.sum(d2 * T, axis=1)[:, None] * T) / (n1 * n1)[:, None]
+        speed, dvds = self._speed(s)
+        v = speed[:, None] * T
+        a = (speed * dvds)[:, None] * T + (speed * speed)[:, None] * kappa
+        outside = (t < 0.0) | (t > self.duration)
+        if np.any(outside):
+            # straight continuation along the end tangent at the end speed
+            p = p + v * (t - tc)[:, None]
+            a = np.where(outside[:, None], 0.0, a)
+        psi = np.arctan2(v[:, 1], v[:, 0])
+        return p, v, a, psi
 
     def sample(self, t: float) -> PathSample:
         """The commanded path at time t [s]."""
-        if self._static:
-            p = tuple(float(c) for c in self.waypoints[0])
-            return PathSample(t, p, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), self.hold_heading)
-        if t <= 0.0 or t >= self.duration:
-            head = t <= 0.0
-            p0, T, _ = self._end[0 if head else 1]
-            speed = float(self.speeds[0 if head else -1])
-            dt = t if head else t - self.duration
-            p = p0 + speed * dt * T
-            v = speed * T
-            a = np.zeros(3)
-        else:
-            s = float(self._s_of_t(t))
-            p, T, kappa = self._point_at_s(s)
-            sp, dvds = self._speed(s)
-            speed = float(sp)
-            v = speed * T
-            a = speed * float(dvds) * T + speed * speed * kappa
-        return PathSample(t, tuple(map(float, p)), tuple(map(float, v)), tuple(map(float, a)),
-                          math.atan2(float(v[1]), float(v[0])))
+        p, v, a, psi = self.sample_many([t])
+        return PathSample(float(t), tuple(map(float, p[0])), tuple(map(float, v[0])),
+                          tuple(map(float, a[0])), float(psi[0]))
 
 
 @dataclass(frozen=True)
@@ -148,9 +149,8 @@ class Horizon:
 def make_horizon(path: Path, t0: float, n: int, dt: float) -> Horizon:
     """Sample the path at t0 + k dt, k = 0..n-1 [s]."""
     times = t0 + dt * np.arange(n)
-    samples = [path.sample(float(t)) for t in times]
-    return Horizon(times, np.array([s.p for s in samples]), np.array([s.v for s in samples]),
-                   np.array([s.a for s in samples]), np.unwrap([s.psi for s in samples]))
+    p, v, a, psi = path.sample_many(times)
+    return Horizon(times, p, v, a, np.unwrap(psi))
 
 
 def interpolate(h: Horizon, t: float) -> PathSample:

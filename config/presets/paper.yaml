@@ -1,0 +1,13 @@
+# The paper's design exactly: slow poles -1 +/- 1i (Kp = Kd = 2), fast poles -2 +/- 2i
+# (Kp = 8, Kd = 4), velocity feed-forward only (Eq. 24), no attitude-rate feed-forward.
+heli_slow_ctrl:
+  ros__parameters:
+    gains:
+      mode: poles
+      poles: [-1.0, 1.0]
+    accel_feedforward: false
+heli_fast_ctrl:
+  ros__parameters:
+    gains:
+      mode: poles
+      poles: [-2.0, 2.0]

@@ -1,0 +1,1 @@
+"""Bring-up: configuration, multirate batch simulator, metrics and the ``heli`` command."""
