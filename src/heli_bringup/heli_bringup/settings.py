@@ -119,7 +119,8 @@ def load_settings(scenario: str, preset: str = 'default', vehicle_file: str | No
     blend_hi = sl.number('blend_speed_high_mps', lo=0.0)
     if blend_hi <= blend_lo:
         raise sl.error('blend_speed_high_mps', 'must be above blend_speed_low_mps')
-    veh = vehicle_file or str(cdir / pl.text('vehicle_file'))
+    configured_vehicle = cdir / pl.text('vehicle_file')
+    veh = vehicle_file or str(configured_vehicle)
     for sec in (tr, sl, fa, pl):
         sec.done()
     plant = load_vehicle(veh)

@@ -54,7 +54,7 @@ def ros_parameters(path: str | os.PathLike, node_name: str) -> 'Section':
     params = block['ros__parameters']
     if not isinstance(params, dict):
         raise ConfigError(f'{path}: {node_name}.ros__parameters: expected a mapping')
-    return Section(params, path, '')
+    return Section(params, path, f'{node_name}.')
 
 
 class Section:

@@ -211,11 +211,15 @@ def plant_step(t: float, x: Sequence[float], u_prev: Sequence[float], u_cmd: Seq
                dt: float, params: VehicleParams) -> tuple[list[float], ActuatorResult]:
     """One plant sample: actuators move toward the held command, then RK4 over dt [s].
 
-    t [s]; x: state at t; u_prev: actuator positions before this step [rad];
+    t [s]; x: state at t (must be finite); u_prev: actuator positions before this step [rad];
     u_cmd: control command held over [t, t + dt) [rad]. Returns (state at t + dt,
     actuator result). Raises NonFiniteStateError if the new state is not finite.
     """
+    check_finite(t, x)
     act = actuate(u_prev, u_cmd, dt, params)
-    x_next = rk4_step(t, x, act.u, dt, params)
+    try:
+        x_next = rk4_step(t, x, act.u, dt, params)
+    except (ValueError, OverflowError):  # math.cos(inf) and the like inside a stage
+        raise NonFiniteStateError(t + dt, int(np.argmax(np.abs(np.asarray(x)))), math.inf) from None
     check_finite(t + dt, x_next)
     return x_next, act

@@ -54,6 +54,8 @@ class VehicleParams:
     def derivatives_at(self, speed_mps: float) -> list[float]:
         """All derivatives at an airspeed [m/s], linear interpolation, ends held."""
         s = self.speeds_mps
+        if not speed_mps == speed_mps:  # NaN: no interpolation can mean anything
+            raise ValueError('airspeed is NaN')
         if speed_mps <= s[0]:
             return [row[0] for row in self.table]
         if speed_mps >= s[-1]:

@@ -1,0 +1,79 @@
+"""The ``heli`` command line.
+
+    heli sim SCENARIO [--preset paper|default|FILE] [--vehicle FILE] [--mapping-vehicle FILE]
+             [--out DIR] [--json]
+    heli bench [--json]
+
+SCENARIO is a name in config/scenarios/ (hover, level, level_200kt, heading_step,
+slalom) or a path to a scenario file. Errors in the configuration or a diverging
+simulation print one line naming the file and key (or the time and state) and exit
+with status 2 or 1.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from heli_plant.config import ConfigError
+from heli_plant.model import NonFiniteStateError
+
+
+def _add_run_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument('scenario', help='scenario name (config/scenarios/NAME.yaml) or file')
+    p.add_argument('--preset', default='default', help='gain preset: paper, default, or a .yaml file')
+    p.add_argument('--vehicle', default=None, help='vehicle file for the plant (default: config)')
+    p.add_argument('--mapping-vehicle', default=None,
+                   help="vehicle file for the controllers' mapping (default: the plant's)")
+    p.add_argument('--out', type=Path, default=None, help='write history.npz and metrics.json here')
+    p.add_argument('--json', action='store_true', help='print the metrics as JSON on the last line')
+
+
+def cmd_sim(args) -> int:
+    from .runs import format_metrics, run_batch, write_outputs
+    from .settings import load_settings
+    settings = load_settings(args.scenario, args.preset, args.vehicle, args.mapping_vehicle)
+    res, metrics = run_batch(settings)
+    if args.out is not None:
+        write_outputs(args.out, settings, res, metrics)
+    print(f'scenario {settings.scenario.name}, preset {settings.preset}, '
+          f'vehicle {settings.plant.name} (batch simulator)')
+    print(format_metrics(metrics))
+    if args.json:
+        print(json.dumps(metrics))
+    return 0
+
+
+def cmd_bench(args) -> int:
+    from .bench import benchmark
+    numbers = benchmark()
+    from .runs import format_metrics
+    print(format_metrics(numbers))
+    if args.json:
+        print(json.dumps(numbers))
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog='heli', description='Helicopter flight-control stack')
+    sub = parser.add_subparsers(dest='command', required=True)
+    p = sub.add_parser('sim', help='fly a scenario in the batch simulator')
+    _add_run_args(p)
+    p.set_defaults(func=cmd_sim)
+    p = sub.add_parser('bench', help='benchmark the numerical core')
+    p.add_argument('--json', action='store_true')
+    p.set_defaults(func=cmd_bench)
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except ConfigError as exc:
+        print(f'heli: configuration error: {exc}', file=sys.stderr)
+        return 2
+    except NonFiniteStateError as exc:
+        print(f'heli: simulation diverged: {exc}', file=sys.stderr)
+        return 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())
