@@ -1,19 +1,28 @@
-# Rates and loop settings of the four nodes (also used by the batch simulator).
-# Every period must be a whole number of plant periods.
+# Node settings of the graph (and of the batch simulator, which runs the same schedule).
+# Pass it to each node with --ros-args --params-file (the nodes load it themselves when
+# started without one). "/**" holds what every node needs to agree on.
+/**:
+  ros__parameters:
+    rates:                       # every period must be a whole number of plant periods
+      traj_hz: 10.0              # trajectory ticks [Hz]
+      slow_hz: 20.0              # slow (position) loop [Hz]
+      fast_hz: 100.0             # fast (attitude) loop [Hz]
+      plant_hz: 200.0            # plant integration (RK4) [Hz]
+    scenario: slalom             # scenario flown by the trajectory and plant nodes
+    vehicle_file: vehicles/bo105.yaml   # plant vehicle, relative to this directory
+    mapping_vehicle_file: ""     # controllers' model of it; empty: the plant's vehicle
+    lockstep: true               # true: deterministic lockstep on sim time; false: real time
+    input_timeout_s: 0.5         # inputs older than this [s] put a node in its safe mode
+    lockstep_grace_s: 2.0        # wall time a lockstep node waits for an input [s]
 heli_traj:
   ros__parameters:
-    rate_hz: 10.0            # trajectory ticks [Hz]
-    horizon_points: 21       # samples in each published horizon
-    horizon_step_s: 0.05     # spacing of the horizon samples [s]
+    horizon_points: 21           # samples in each published horizon
+    horizon_step_s: 0.05         # spacing of the horizon samples [s]
 heli_slow_ctrl:
   ros__parameters:
-    rate_hz: 20.0            # slow (position) loop [Hz]
-    blend_speed_low_mps: 1.0   # at and below: attitude built on the commanded heading [m/s]
-    blend_speed_high_mps: 5.0  # at and above: on the commanded velocity (Eq. 22) [m/s]
-heli_fast_ctrl:
-  ros__parameters:
-    rate_hz: 100.0           # fast (attitude) loop [Hz]
+    blend_speed_low_mps: 1.0     # at and below: attitude built on the commanded heading [m/s]
+    blend_speed_high_mps: 5.0    # at and above: on the commanded velocity (Eq. 22) [m/s]
 heli_plant:
   ros__parameters:
-    rate_hz: 200.0           # plant integration (RK4) [Hz]
-    vehicle_file: vehicles/bo105.yaml   # relative to this config directory
+    duration_s: 0.0              # stop after this much sim time [s]; 0: the scenario's
+    wait_subscribers: 2          # lockstep: start once this many nodes listen to the state

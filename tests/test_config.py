@@ -74,8 +74,8 @@ def test_bad_scenario_file(tmp_cfg, edit, key, what):
 
 def test_bad_rates(tmp_cfg):
     path = tmp_cfg / 'heli.yaml'
-    _edit(path, lambda d: d['heli_fast_ctrl']['ros__parameters'].update(rate_hz=80.0))
-    with pytest.raises(ConfigError, match=r'heli\.yaml: heli_fast_ctrl\.rate_hz: period must be a whole number'):
+    _edit(path, lambda d: d['/**']['ros__parameters']['rates'].update(fast_hz=80.0))
+    with pytest.raises(ConfigError, match=r'heli\.yaml: /\*\*\.rates\.fast_hz: period must be a whole number'):
         load_settings('hover', 'paper', cdir=tmp_cfg)
 
 

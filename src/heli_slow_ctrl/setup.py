@@ -16,5 +16,5 @@ setup(
     maintainer_email='dev@heli-fc.invalid',
     description=open('package.xml').read().split('<description>')[1].split('</description>')[0],
     license='Apache-2.0',
-    entry_points={'console_scripts': []},
+    entry_points={'console_scripts': ['slow_node = heli_slow_ctrl.node:main']},
 )

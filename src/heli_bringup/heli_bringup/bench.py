@@ -11,7 +11,6 @@ from heli_slow_ctrl.law import slow_control
 
 from .runs import run_batch
 from .settings import load_settings
-from .sim import initial_state
 
 
 def _per_call_us(fn, number: int) -> float:
@@ -26,7 +25,7 @@ def benchmark(repeat: int = 3) -> dict:
         walls = [run_batch(s)[1]['wall_time_s'] for _ in range(repeat)]
         out[f'slalom_{preset}_real_time_factor'] = s.scenario.duration_s / min(walls)
     s = load_settings('slalom', 'default')
-    x, u = initial_state(s)
+    x, u = s.scenario.initial_state(s.plant)
     x = x.tolist()
     u = tuple(u.tolist())
     p = s.scenario.path().sample(10.0)

@@ -1,41 +1,16 @@
 """Finding and loading the project configuration (``config/``) into frozen settings."""
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
 from heli_fast_ctrl.law import FastGains
-from heli_plant.config import ConfigError, pd_gains, ros_parameters
+from heli_plant.config import ConfigError, config_dir, pd_gains, ros_parameters, shared_parameters
 from heli_plant.vehicle import VehicleParams, load_vehicle
 from heli_slow_ctrl.law import SlowGains
-from heli_traj.scenario import Scenario, load_scenario
+from heli_traj.scenario import Scenario, load_scenario, scenario_path
 
-CONFIG_ENV = 'HELI_CONFIG_DIR'
 PRESETS = ('paper', 'default')
-
-
-def config_dir() -> Path:
-    """The configuration directory.
-
-    Order: ``$HELI_CONFIG_DIR``; else the first ancestor of this file holding either an
-    installed ``share/heli_bringup/config`` (pip or colcon install) or the source
-    checkout's ``config/`` beside ``src/heli_bringup``. No directory found is an error.
-    """
-    env = os.environ.get(CONFIG_ENV)
-    if env:
-        p = Path(env)
-        if not (p / 'heli.yaml').is_file():
-            raise ConfigError(f'${CONFIG_ENV}={env}: no heli.yaml there')
-        return p
-    here = Path(__file__).resolve()
-    for a in here.parents:
-        installed = a / 'share' / 'heli_bringup' / 'config'
-        if (installed / 'heli.yaml').is_file():
-            return installed
-        if (a / 'config' / 'heli.yaml').is_file() and (a / 'src' / 'heli_bringup').is_dir():
-            return a / 'config'
-    raise ConfigError(f'no configuration directory found above {here}; set ${CONFIG_ENV}')
 
 
 @dataclass(frozen=True)
@@ -79,21 +54,6 @@ def _period_ns(sec, key: str) -> int:
     return ns
 
 
-def scenario_path(name_or_file: str, cdir: Path | None = None) -> Path:
-    """A scenario given by name (``config/scenarios/NAME.yaml``) or by file path."""
-    cdir = config_dir() if cdir is None else cdir
-    p = Path(name_or_file)
-    if p.suffix in ('.yaml', '.yml'):
-        if not p.is_file():
-            raise ConfigError(f'{p}: scenario file not found')
-        return p
-    candidate = cdir / 'scenarios' / f'{name_or_file}.yaml'
-    if not candidate.is_file():
-        known = sorted(q.stem for q in (cdir / 'scenarios').glob('*.yaml'))
-        raise ConfigError(f'unknown scenario {name_or_file!r}; known: {", ".join(known)}')
-    return candidate
-
-
 def load_settings(scenario: str, preset: str = 'default', vehicle_file: str | None = None,
                   mapping_file: str | None = None, cdir: Path | None = None) -> Settings:
     """Load config/heli.yaml, a preset, a vehicle and a scenario into Settings."""
@@ -101,16 +61,24 @@ def load_settings(scenario: str, preset: str = 'default', vehicle_file: str | No
     if preset not in PRESETS and not preset.endswith('.yaml'):
         raise ConfigError(f'unknown preset {preset!r}; known: {", ".join(PRESETS)} (or a .yaml file)')
     main = cdir / 'heli.yaml'
+    sh = shared_parameters(main)
+    rs = sh.section('rates')
+    rates = Rates(_period_ns(rs, 'traj_hz'), _period_ns(rs, 'slow_hz'),
+                  _period_ns(rs, 'fast_hz'), _period_ns(rs, 'plant_hz'))
+    for key, ns in (('traj_hz', rates.traj_ns), ('slow_hz', rates.slow_ns), ('fast_hz', rates.fast_ns)):
+        if ns % rates.plant_ns:
+            raise rs.error(key, 'period must be a whole number of plant periods')
+    rs.done()
+    scenario_path(sh.text('scenario'), cdir)  # the nodes' default scenario must exist too
+    configured_vehicle = cdir / sh.text('vehicle_file')
+    configured_mapping = sh.text('mapping_vehicle_file')
+    sh.number('input_timeout_s', lo=0.0, lo_open=True)
+    sh.number('lockstep_grace_s', lo=0.0, lo_open=True)
+    sh.flag('lockstep')
+    sh.done()
     tr = ros_parameters(main, 'heli_traj')
     sl = ros_parameters(main, 'heli_slow_ctrl')
-    fa = ros_parameters(main, 'heli_fast_ctrl')
     pl = ros_parameters(main, 'heli_plant')
-    rates = Rates(_period_ns(tr, 'rate_hz'), _period_ns(sl, 'rate_hz'),
-                  _period_ns(fa, 'rate_hz'), _period_ns(pl, 'rate_hz'))
-    for key, sec, ns in (('rate_hz', tr, rates.traj_ns), ('rate_hz', sl, rates.slow_ns),
-                         ('rate_hz', fa, rates.fast_ns)):
-        if ns % rates.plant_ns:
-            raise sec.error(key, 'period must be a whole number of plant periods')
     n_h = tr.integer('horizon_points', lo=2, hi=1000)
     h_dt = tr.number('horizon_step_s', lo=0.0, lo_open=True)
     if (n_h - 1) * h_dt < rates.traj_ns * 1e-9:
@@ -119,10 +87,13 @@ def load_settings(scenario: str, preset: str = 'default', vehicle_file: str | No
     blend_hi = sl.number('blend_speed_high_mps', lo=0.0)
     if blend_hi <= blend_lo:
         raise sl.error('blend_speed_high_mps', 'must be above blend_speed_low_mps')
-    configured_vehicle = cdir / pl.text('vehicle_file')
-    veh = vehicle_file or str(configured_vehicle)
-    for sec in (tr, sl, fa, pl):
+    pl.number('duration_s', lo=0.0)
+    pl.integer('wait_subscribers', lo=0)
+    for sec in (tr, sl, pl):
         sec.done()
+    veh = vehicle_file or str(configured_vehicle)
+    if mapping_file is None and configured_mapping:
+        mapping_file = str(cdir / configured_mapping)
     plant = load_vehicle(veh)
     mapping = load_vehicle(mapping_file) if mapping_file else plant
 

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from heli_fast_ctrl.law import fast_control
-from heli_plant.model import plant_step, trim_level
+from heli_plant.model import plant_step
 from heli_plant.state import CONTROL_SIZE
 from heli_slow_ctrl.law import slow_tick
 from heli_traj.smoother import make_horizon
@@ -52,17 +52,6 @@ class SimResult:
     wall_time_s: float
 
 
-def initial_state(settings: Settings) -> tuple[np.ndarray, np.ndarray]:
-    """Trimmed level flight at the path's start speed and heading, offset as the scenario says."""
-    sc = settings.scenario
-    path = sc.path()
-    s0 = path.sample(0.0)
-    speed = float(np.linalg.norm(s0.v))
-    x0, u0 = trim_level(settings.plant, speed, s0.psi, s0.p)
-    x0[0:3] += np.asarray(sc.initial_offset_N)
-    return x0, u0
-
-
 def simulate(settings: Settings, duration_s: float | None = None) -> SimResult:
     """Fly the scenario of ``settings`` for its duration (or ``duration_s``) [s]."""
     r = settings.rates
@@ -70,7 +59,7 @@ def simulate(settings: Settings, duration_s: float | None = None) -> SimResult:
     dur = settings.scenario.duration_s if duration_s is None else duration_s
     n_steps = int(round(dur * 1e9)) // r.plant_ns
     dt = r.plant_dt
-    x, u_act = initial_state(settings)
+    x, u_act = settings.scenario.initial_state(settings.plant)
     x = x.tolist()
     u_act = tuple(u_act.tolist())
     u_cmd = u_act

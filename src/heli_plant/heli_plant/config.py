@@ -17,9 +17,13 @@ from __future__ import annotations
 
 import math
 import os
+from pathlib import Path
 from typing import Any, Iterable
 
 import yaml
+
+
+CONFIG_ENV = 'HELI_CONFIG_DIR'
 
 
 class ConfigError(ValueError):
@@ -55,6 +59,40 @@ def ros_parameters(path: str | os.PathLike, node_name: str) -> 'Section':
     if not isinstance(params, dict):
         raise ConfigError(f'{path}: {node_name}.ros__parameters: expected a mapping')
     return Section(params, path, f'{node_name}.')
+
+
+def config_dir() -> Path:
+    """The configuration directory.
+
+    Order: ``$HELI_CONFIG_DIR``; else ``share/heli_bringup/config`` under a prefix of
+    ``$AMENT_PREFIX_PATH`` (a sourced colcon workspace); else the first ancestor of this
+    file holding either an installed ``share/heli_bringup/config`` (pip install) or the
+    source checkout's ``config/`` beside ``src/heli_bringup``. None found is an error.
+    """
+    env = os.environ.get(CONFIG_ENV)
+    if env:
+        p = Path(env)
+        if not (p / 'heli.yaml').is_file():
+            raise ConfigError(f'${CONFIG_ENV}={env}: no heli.yaml there')
+        return p
+    for prefix in filter(None, os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep)):
+        installed = Path(prefix) / 'share' / 'heli_bringup' / 'config'
+        if (installed / 'heli.yaml').is_file():
+            return installed
+    here = Path(__file__).resolve()
+    for a in here.parents:
+        installed = a / 'share' / 'heli_bringup' / 'config'
+        if (installed / 'heli.yaml').is_file():
+            return installed
+        if (a / 'config' / 'heli.yaml').is_file() and (a / 'src' / 'heli_bringup').is_dir():
+            return a / 'config'
+    raise ConfigError(f'no configuration directory found above {here}; set ${CONFIG_ENV}')
+
+
+
+def shared_parameters(path: str | os.PathLike) -> 'Section':
+    """The ``/**: ros__parameters:`` block (parameters every node sees), as a Section."""
+    return ros_parameters(path, '/**')
 
 
 class Section:

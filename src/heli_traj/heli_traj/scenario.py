@@ -25,11 +25,16 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass
+from pathlib import Path
 
-from heli_plant.config import ConfigError, ros_parameters
+import numpy as np
+
+from heli_plant.config import ConfigError, config_dir, ros_parameters
+from heli_plant.model import trim_level
 from heli_plant.state import KT_TO_MPS
+from heli_plant.vehicle import VehicleParams
 
-from .smoother import Path
+from .smoother import Path as SmoothPath
 
 
 @dataclass(frozen=True)
@@ -47,8 +52,16 @@ class Scenario:
     initial_offset_N: tuple[float, float, float]
     source: str
 
-    def path(self) -> Path:
-        return Path(self.waypoints_N, self.speeds_mps, self.hold_heading)
+    def path(self) -> SmoothPath:
+        return SmoothPath(self.waypoints_N, self.speeds_mps, self.hold_heading)
+
+    def initial_state(self, vehicle: VehicleParams) -> tuple[np.ndarray, np.ndarray]:
+        """(x0, u0): trimmed level flight at the path's start speed and heading [SI],
+        displaced by initial_offset_N, with the trim controls [rad]."""
+        s0 = self.path().sample(0.0)
+        x0, u0 = trim_level(vehicle, float(np.linalg.norm(s0.v)), s0.psi, s0.p)
+        x0[0:3] += np.asarray(self.initial_offset_N)
+        return x0, u0
 
 
 def load_scenario(path: str | os.PathLike) -> Scenario:
@@ -81,3 +94,18 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
     except ValueError as exc:
         raise ConfigError(f'{path}: scenario.waypoints: {exc}') from None
     return scenario
+
+
+def scenario_path(name_or_file: str, cdir: Path | None = None) -> Path:
+    """A scenario given by name (``<config>/scenarios/NAME.yaml``) or by file path."""
+    p = Path(name_or_file)
+    if p.suffix in ('.yaml', '.yml'):
+        if not p.is_file():
+            raise ConfigError(f'{p}: scenario file not found')
+        return p
+    cdir = config_dir() if cdir is None else Path(cdir)
+    candidate = cdir / 'scenarios' / f'{name_or_file}.yaml'
+    if not candidate.is_file():
+        known = sorted(q.stem for q in (cdir / 'scenarios').glob('*.yaml'))
+        raise ConfigError(f'unknown scenario {name_or_file!r}; known: {", ".join(known)}')
+    return candidate

@@ -1,0 +1,241 @@
+"""Running the ROS 2 graph: the four nodes in one process (an executor) or as four OS
+processes over DDS on localhost, with a monitor node that collects what they publish
+and turns it into the same time histories and metrics as the batch simulator."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from heli_plant.config import config_dir
+
+from .metrics import compute_metrics
+from .settings import Settings, load_settings
+
+NODE_EXECUTABLES = (('heli_traj', 'traj_node'), ('heli_slow_ctrl', 'slow_node'),
+                    ('heli_fast_ctrl', 'fast_node'), ('heli_plant', 'plant_node'))
+
+
+@dataclass(frozen=True)
+class GraphResult:
+    """What the monitor saw, aligned like the batch SimResult (n = steps).
+
+    t (n,) [s]; x (n, 12) rigid-body states at t; att_cmd (n, 3) [rad] the slow
+    command held at t; saturated (n, 4); x_final (12,) at t_final; wall_time_s [s];
+    counts: messages received per topic."""
+
+    t: np.ndarray
+    x: np.ndarray
+    att_cmd: np.ndarray
+    u_cmd: np.ndarray
+    saturated: np.ndarray
+    x_final: np.ndarray
+    t_final: float
+    wall_time_s: float
+    counts: dict
+
+
+def ros_args(settings_files: list[str], scenario: str, vehicle: str | None,
+             mapping: str | None) -> list[str]:
+    args = ['--ros-args']
+    for f in settings_files:
+        args += ['--params-file', f]
+    args += ['-p', f'scenario:={scenario}']
+    if vehicle:
+        args += ['-p', f'vehicle_file:={Path(vehicle).resolve()}']
+    if mapping:
+        args += ['-p', f'mapping_vehicle_file:={Path(mapping).resolve()}']
+    return args
+
+
+class _Monitor:
+    """A node that records the graph's topics (reliable, keep-all)."""
+
+    def __init__(self, context):
+        from rclpy.node import Node
+        from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+        from heli_plant import ros_io
+        self.ros_io = ros_io
+        self.node = Node('heli_monitor', context=context)
+        qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.states, self.cmds, self.acts, self.controls = {}, {}, {}, {}
+        n = self.node
+        n.create_subscription(ros_io.Odometry, ros_io.STATE_TOPIC, self._state, qos)
+        n.create_subscription(ros_io.JointState, ros_io.ATTITUDE_CMD_TOPIC, self._cmd, qos)
+        n.create_subscription(ros_io.JointState, '/heli/actuators', self._act, qos)
+        n.create_subscription(ros_io.JointState, ros_io.CONTROLS_TOPIC, self._ctl, qos)
+
+    def _state(self, m):
+        t, x = self.ros_io.msg_to_state(m)
+        self.states[t] = x
+
+    def _cmd(self, m):
+        t, v = self.ros_io.named_values(m, self.ros_io.ATTITUDE_CMD_NAMES)
+        self.cmds[t] = v
+
+    def _act(self, m):
+        self.acts[self.ros_io.from_stamp(m.header.stamp)] = [e > 0.5 for e in m.effort]
+
+    def _ctl(self, m):
+        t, u = self.ros_io.msg_to_controls(m)
+        self.controls[t] = u
+
+    def complete(self, end_ns: int) -> bool:
+        """The last state and actuator samples (stamped end_ns) have arrived."""
+        return end_ns in self.states and end_ns in self.acts
+
+    def result(self, settings: Settings, wall: float) -> GraphResult:
+        r = settings.rates
+        n = (round(settings.scenario.duration_s * 1e9) // r.plant_ns)
+        t_ns = np.arange(n) * r.plant_ns
+        missing = [t for t in list(t_ns) + [n * r.plant_ns] if t not in self.states]
+        if missing:
+            raise RuntimeError(f'the monitor missed {len(missing)} states (first at '
+                               f'{missing[0] * 1e-9:.3f} s)')
+        cmd_t = np.array(sorted(self.cmds))
+        ctl_t = np.array(sorted(self.controls))
+        att, ucmd, sat = [], [], []
+        for t in t_ns:
+            att.append(self.cmds[int(cmd_t[np.searchsorted(cmd_t, t, side='right') - 1])][0:3])
+            ucmd.append(self.controls[int(ctl_t[np.searchsorted(ctl_t, t, side='right') - 1])])
+            sat.append(self.acts[int(t + r.plant_ns)])
+        counts = {'state': len(self.states), 'attitude_cmd': len(self.cmds),
+                  'controls': len(self.controls), 'actuators': len(self.acts)}
+        return GraphResult(t_ns * 1e-9, np.array([self.states[int(t)] for t in t_ns]),
+                           np.array(att), np.array(ucmd), np.array(sat, dtype=bool),
+                           self.states[n * r.plant_ns], n * r.plant_dt, wall, counts)
+
+
+def _init(domain_id: int, args: list[str]):
+    import rclpy
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, args=args, domain_id=domain_id)
+    return ctx
+
+
+def run_graph(scenario: str, preset: str = 'default', vehicle: str | None = None,
+              mapping: str | None = None, processes: bool = False, domain_id: int | None = None,
+              executor: str = 'events', timeout_s: float = 600.0) -> tuple[GraphResult, dict, Settings]:
+    """Fly a scenario through the node graph in lockstep; returns (result, metrics, settings)."""
+    settings = load_settings(scenario, preset, vehicle, mapping)
+    cdir = config_dir()
+    pfile = preset if preset.endswith('.yaml') else str(cdir / 'presets' / f'{preset}.yaml')
+    args = ros_args([str(cdir / 'heli.yaml'), pfile], scenario, vehicle, mapping)
+    if domain_id is None:
+        domain_id = int(os.environ.get('ROS_DOMAIN_ID', '0'))
+    if processes:
+        res = _run_processes(settings, args, domain_id, timeout_s)
+    else:
+        res = _run_in_process(settings, args, domain_id, executor, timeout_s)
+    sc = settings.scenario
+    metrics = compute_metrics(res.t, res.x, res.att_cmd, res.saturated, sc.path(),
+                              sc.settle_time_s, res.t_final, res.wall_time_s)
+    return res, metrics, settings
+
+
+def _spin_until(executor, done, timeout_s: float, what: str):
+    t0 = time.monotonic()
+    while not done():
+        executor.spin_once(timeout_sec=0.05)
+        if time.monotonic() - t0 > timeout_s:
+            raise TimeoutError(f'{what} did not finish within {timeout_s} s of wall time')
+
+
+def _run_in_process(settings, args, domain_id, executor_kind, timeout_s) -> GraphResult:
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.experimental import EventsExecutor
+
+    from heli_fast_ctrl.node import FastNode
+    from heli_plant.node import PlantNode
+    from heli_slow_ctrl.node import SlowNode
+    from heli_traj.node import TrajNode
+    ctx = _init(domain_id, args)
+    nodes = []
+    ex = None
+    try:
+        monitor = _Monitor(ctx)
+        nodes.append(monitor.node)
+        for cls in (TrajNode, SlowNode, FastNode):
+            nodes.append(cls(context=ctx))
+        plant = PlantNode(context=ctx)
+        nodes.append(plant)
+        ex = (EventsExecutor if executor_kind == 'events' else SingleThreadedExecutor)(context=ctx)
+        for n in nodes:
+            ex.add_node(n)
+        wall0 = time.perf_counter()
+        _spin_until(ex, lambda: plant.finished or plant.failed, timeout_s, 'the graph')
+        wall = time.perf_counter() - wall0
+        if plant.failed:
+            raise RuntimeError(f'the plant stopped: {plant.failed}')
+        # let the monitor take the last messages
+        t_last = time.monotonic()
+        end = (round(settings.scenario.duration_s * 1e9) // settings.rates.plant_ns) * settings.rates.plant_ns
+        while not monitor.complete(end) and time.monotonic() - t_last < 5.0:
+            ex.spin_once(timeout_sec=0.01)
+        return monitor.result(settings, wall)
+    finally:
+        if ex is not None:
+            ex.shutdown()
+        for n in nodes:
+            n.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+
+
+def _run_processes(settings, args, domain_id, timeout_s) -> GraphResult:
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               PYTHONUNBUFFERED='1')
+    bindir = Path(sys.executable).parent
+    procs = []
+    ctx = _init(domain_id, args)
+    monitor = None
+    ex = None
+    try:
+        monitor = _Monitor(ctx)
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(monitor.node)
+        plant_args = list(args) + ['-p', 'heli_plant:wait_subscribers:=3']
+        for pkg, exe in NODE_EXECUTABLES:
+            cmd = [str(bindir / exe)] + (plant_args if pkg == 'heli_plant' else args)
+            procs.append(subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE,
+                                          stderr=subprocess.STDOUT, text=True))
+        plant = procs[-1]
+        end = (round(settings.scenario.duration_s * 1e9) // settings.rates.plant_ns) * settings.rates.plant_ns
+        wall0 = time.perf_counter()
+        first = [None]
+
+        def done():
+            if first[0] is None and monitor.states:
+                first[0] = time.perf_counter()
+            if plant.poll() is not None and not monitor.complete(end):
+                out = plant.stdout.read()
+                raise RuntimeError(f'the plant process exited early ({plant.returncode}):\n{out}')
+            return monitor.complete(end)
+        _spin_until(ex, done, timeout_s, 'the graph (processes)')
+        wall = time.perf_counter() - (first[0] or wall0)
+        return monitor.result(settings, wall)
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
+        for p in procs:
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                p.kill()
+        if ex is not None:
+            ex.shutdown()
+        if monitor is not None:
+            monitor.node.destroy_node()
+        rclpy.try_shutdown(context=ctx)

@@ -1,0 +1,156 @@
+"""Base class of the graph's nodes: shared parameters, lockstep tick handling, staleness,
+diagnostics. ROS-dependent; the computation itself stays in each package's core.
+
+Lockstep (``lockstep: true``): a node's tick t is computed only from inputs stamped for
+t, or the last upstream tick before t (``ros_io.last_tick``). A tick whose input has not
+arrived waits; after ``lockstep_grace_s`` of wall time without it the input is declared
+stale, the node computes with what it has (or its safe behaviour) and stops waiting for
+that input until a fresh one arrives. Real time (``lockstep: false``): wall-clock timers,
+latest values, nothing waits; inputs older than ``input_timeout_s`` are stale.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from . import ros_io
+from .config import ConfigError, config_dir
+
+SHARED_SPECS = [
+    ('rates.traj_hz', 'double', 'trajectory tick rate [Hz]', (0.01, 10000.0)),
+    ('rates.slow_hz', 'double', 'slow (position) loop rate [Hz]', (0.01, 10000.0)),
+    ('rates.fast_hz', 'double', 'fast (attitude) loop rate [Hz]', (0.01, 10000.0)),
+    ('rates.plant_hz', 'double', 'plant integration rate [Hz]', (0.01, 100000.0)),
+    ('lockstep', 'bool', 'true: deterministic lockstep on sim time; false: real time', None),
+    ('input_timeout_s', 'double', 'inputs older than this put the node in its safe mode [s]',
+     (1e-6, 3600.0)),
+    ('lockstep_grace_s', 'double', 'wall time a lockstep tick waits for an input [s]',
+     (1e-6, 3600.0)),
+]
+READ_ONLY = ('rates.traj_hz', 'rates.slow_hz', 'rates.fast_hz', 'rates.plant_hz', 'lockstep')
+
+
+def resolve_config_path(name: str) -> str:
+    """A file named relative to the configuration directory (or absolute)."""
+    from pathlib import Path
+    p = Path(name)
+    return str(p if p.is_absolute() else config_dir() / p)
+
+
+def default_ros_args(args: list[str] | None, node_name: str, with_preset: bool) -> list[str]:
+    """Command-line arguments for a node started by hand: when no --params-file is given,
+    the project's config/heli.yaml (and the default preset for controllers) are used,
+    and the node says so in its log."""
+    import sys
+    args = list(sys.argv if args is None else args)
+    if '--params-file' in args:
+        return args
+    cdir = config_dir()
+    extra = ['--params-file', str(cdir / 'heli.yaml')]
+    if with_preset:
+        extra += ['--params-file', str(cdir / 'presets' / 'default.yaml')]
+    if '--ros-args' in args:
+        i = args.index('--ros-args')
+        return args[: i + 1] + extra + args[i + 1:]
+    return args + ['--ros-args'] + extra
+
+
+class LoopNode(Node):
+    """A graph node with the shared parameters and the lockstep bookkeeping."""
+
+    def __init__(self, name: str, specs: list, **kwargs):
+        super().__init__(name, **kwargs)
+        self._specs = SHARED_SPECS + specs
+        self.params = ros_io.declare(self, self._specs, self._validate, READ_ONLY)
+        self.lockstep = bool(self.params['lockstep'])
+        if self.lockstep and not self.get_parameter('use_sim_time').value and name != 'heli_plant':
+            self.set_parameters([Parameter('use_sim_time', Parameter.Type.BOOL, True)])
+        self.diag_pub = self.create_publisher(ros_io.DiagnosticArray, ros_io.DIAGNOSTICS_TOPIC,
+                                              ros_io.DIAGNOSTICS_QOS)
+        self._last_diag = (None, None, -math.inf)
+        self._waiting_since: dict[str, float] = {}
+        self.stale: dict[str, bool] = {}
+        self.wall = Clock(clock_type=ClockType.STEADY_TIME)
+
+    # -- parameters ------------------------------------------------------------------
+    def _validate(self, values: dict) -> None:
+        for name, typ, _, _ in self._specs:
+            if name not in values and not name.startswith('gains.'):
+                ros_io.require(values, name)
+        for name, typ, _, rng in self._specs:
+            v = values.get(name)
+            if typ == 'double' and v is not None and not math.isfinite(v):
+                raise ConfigError(f'{name}: must be finite, got {v}')
+        self.validate(values)
+
+    def validate(self, values: dict) -> None:
+        """Node-specific checks of a full set of parameter values (raise ConfigError)."""
+
+    def period_ns(self, key: str) -> int:
+        return round(1e9 / self.params[key])
+
+    # -- lockstep waiting ------------------------------------------------------------
+    def input_ready(self, key: str, available: bool) -> bool:
+        """Whether a tick may proceed on input ``key``: it has arrived, or it is stale
+        (waited longer than the grace, or declared stale before and still missing)."""
+        if available:
+            self._waiting_since.pop(key, None)
+            if self.stale.get(key):
+                self.stale[key] = False
+            return True
+        if self.stale.get(key):
+            return True
+        now = time.monotonic()
+        since = self._waiting_since.setdefault(key, now)
+        if now - since > self.params['lockstep_grace_s']:
+            self.stale[key] = True
+            self._waiting_since.pop(key, None)
+            self.get_logger().warning(f'{key}: nothing arrived for '
+                                      f'{self.params["lockstep_grace_s"]} s of wall time; '
+                                      'going on without it')
+            return True
+        return False
+
+    def grace_timer(self, callback, period_s: float = 0.05):
+        """A wall-clock timer (it runs while sim time stands still)."""
+        return self.create_timer(period_s, callback, clock=self.wall)
+
+    # -- diagnostics -----------------------------------------------------------------
+    def report(self, t_ns: int, level: bytes, message: str, values: dict | None = None,
+               every_ns: int = 1_000_000_000) -> None:
+        """Publish the node's status on a change of level or message, else once per
+        ``every_ns`` of (sim) time."""
+        last_level, last_msg, last_t = self._last_diag
+        if level == last_level and message == last_msg and t_ns - last_t < every_ns:
+            return
+        self._last_diag = (level, message, t_ns)
+        self.diag_pub.publish(ros_io.diagnostics(t_ns, self.get_name(), level, message, values))
+        if level != last_level and level != ros_io.OK:
+            log = self.get_logger().error if level == ros_io.ERROR else self.get_logger().warning
+            log(message)
+
+
+def spin_node(node_factory, args=None, node_name='', with_preset=False) -> None:
+    """main() of a node: rclpy init with the default parameter files, spin, tidy up
+    (the Jazzy demos' pattern)."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    rclpy.init(args=default_ros_args(args, node_name, with_preset))
+    node = None
+    try:
+        node = node_factory()
+        while rclpy.ok() and not getattr(node, 'finished', False):
+            rclpy.spin_once(node, timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ConfigError as exc:
+        print(f'{node_name}: configuration error: {exc}')
+        raise SystemExit(2)
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()

@@ -1,0 +1,149 @@
+"""Plant node: integrates the TMAN-like model, publishes the state and (lockstep) /clock.
+
+Subscribes /heli/controls; publishes /heli/state (Odometry), /heli/actuators (JointState:
+position = actual actuator positions [rad], effort = 1.0 where the command was clipped
+by travel or rate in that step, else 0.0) and /clock.
+
+Lockstep: the plant starts once ``wait_subscribers`` nodes listen to the state and a
+controls publisher exists; it then advances past a fast-loop tick t only when the
+control stamped t has arrived (or, after lockstep_grace_s, holds the last control and
+says so). Between fast ticks it holds the command (sample and hold). Real time: a wall
+timer at the plant rate with the latest control.
+"""
+from __future__ import annotations
+
+import math
+
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock as ClockMsg
+
+from . import ros_io
+from .config import ConfigError
+from .loop_node import LoopNode, resolve_config_path, spin_node
+from .model import NonFiniteStateError, plant_step
+from .state import CONTROL_NAMES
+from .vehicle import load_vehicle
+
+SPECS = [
+    ('vehicle_file', 'string', 'vehicle file of the simulated plant [path]', None),
+    ('scenario', 'string', 'scenario whose start the plant is trimmed at (name or file)', None),
+    ('duration_s', 'double', "stop after this sim time [s]; 0: the scenario's duration",
+     (0.0, 1e7)),
+    ('wait_subscribers', 'int', 'lockstep: state subscribers to wait for before starting',
+     (0, 100)),
+]
+
+
+class PlantNode(LoopNode):
+    def __init__(self, **kwargs):
+        super().__init__('heli_plant', SPECS, **kwargs)
+        from heli_traj.scenario import load_scenario, scenario_path
+        self.vehicle = load_vehicle(resolve_config_path(self.params['vehicle_file']))
+        self.scenario = load_scenario(scenario_path(self.params['scenario']))
+        x0, u0 = self.scenario.initial_state(self.vehicle)
+        self.x = x0.tolist()
+        self.u_act = tuple(u0.tolist())
+        self.u_cmd = self.u_act
+        self.dt_ns = self.period_ns('rates.plant_hz')
+        self.fast_ns = self.period_ns('rates.fast_hz')
+        dur = self.params['duration_s'] or self.scenario.duration_s
+        self.t_end = (round(dur * 1e9) // self.dt_ns) * self.dt_ns
+        self.t = 0
+        self.started = False
+        self.finished = False
+        self.failed = None
+        self.controls = ros_io.StampBuffer(keep=50)
+        self.state_pub = self.create_publisher(ros_io.Odometry, ros_io.STATE_TOPIC, ros_io.LOCKSTEP_QOS)
+        self.act_pub = self.create_publisher(ros_io.JointState, '/heli/actuators', ros_io.LOCKSTEP_QOS)
+        self.clock_pub = self.create_publisher(
+            ClockMsg, '/clock', QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+        self.create_subscription(ros_io.JointState, ros_io.CONTROLS_TOPIC, self.on_controls,
+                                 ros_io.LOCKSTEP_QOS)
+        if self.lockstep:
+            self.grace_timer(self.advance)
+        else:
+            self.create_timer(self.dt_ns * 1e-9, self.on_timer)
+
+    def validate(self, values):
+        plant, fast = values['rates.plant_hz'], values['rates.fast_hz']
+        if abs(round(plant / fast) - plant / fast) > 1e-9:
+            raise ConfigError('rates.fast_hz: the fast period must be a whole number of plant periods')
+
+    def on_controls(self, msg):
+        t, u = ros_io.msg_to_controls(msg)
+        if not all(math.isfinite(v) for v in u):
+            self.report(self.t, ros_io.ERROR, 'non-finite control command received: ignored')
+            return
+        self.controls.put(t, u)
+        if self.lockstep:
+            self.advance()
+        else:
+            self.u_cmd = u
+
+    def publish_state(self, sat=(False,) * 4):
+        self.state_pub.publish(ros_io.state_to_msg(self.t, self.x))
+        act = ros_io.joint_state(self.t, CONTROL_NAMES, self.u_act)
+        act.effort = [1.0 if s else 0.0 for s in sat]
+        self.act_pub.publish(act)
+        if self.lockstep:
+            self.clock_pub.publish(ClockMsg(clock=ros_io.to_stamp(self.t)))
+
+    def ready(self) -> bool:
+        return (self.count_subscribers(ros_io.STATE_TOPIC) >= self.params['wait_subscribers']
+                and self.count_publishers(ros_io.CONTROLS_TOPIC) >= 1)
+
+    def advance(self):
+        if self.finished or self.failed:
+            return
+        if not self.started:
+            if not self.ready():
+                return
+            self.started = True
+            self.publish_state()
+        while self.t < self.t_end:
+            if self.t % self.fast_ns == 0:
+                u = self.controls.get(self.t)
+                if not self.input_ready('controls', u is not None):
+                    return
+                if u is not None:
+                    self.u_cmd = u
+            if not self.step():
+                return
+        self.finished = True
+        self.report(self.t, ros_io.OK, f'finished at {self.t * 1e-9:.3f} s', every_ns=0)
+
+    def step(self) -> bool:
+        """One plant sample with the held command; False if the state went non-finite."""
+        try:
+            self.x, act = plant_step(self.t * 1e-9, self.x, self.u_act, self.u_cmd,
+                                     self.dt_ns * 1e-9, self.vehicle)
+        except NonFiniteStateError as exc:
+            self.failed = str(exc)
+            self.report(self.t, ros_io.ERROR, f'simulation stopped: {exc}', every_ns=0)
+            return False
+        self.u_act = act.u
+        self.t += self.dt_ns
+        sat = tuple(a or b for a, b in zip(act.travel, act.rate))
+        self.publish_state(sat)
+        if any(sat):
+            names = [n for n, s in zip(CONTROL_NAMES, sat) if s]
+            self.report(self.t, ros_io.WARN, 'saturated: ' + ', '.join(names))
+        elif self.stale.get('controls'):
+            self.report(self.t, ros_io.WARN, 'controls stale: holding the last command')
+        else:
+            self.report(self.t, ros_io.OK, 'integrating')
+        return True
+
+    def on_timer(self):
+        if not self.started:  # real time: the samples are stamped with the wall clock
+            self.started = True
+            self.t = (self.get_clock().now().nanoseconds // self.dt_ns) * self.dt_ns
+            self.t_end = self.t + self.t_end
+        if self.t >= self.t_end:
+            self.finished = True
+        elif not self.failed:
+            self.step()
+
+
+def main(args=None):
+    spin_node(PlantNode, args, 'heli_plant')

@@ -1,0 +1,133 @@
+"""Slow controller node: state + path -> commanded attitude and collective.
+
+Subscribes /heli/state and /heli/path; publishes /heli/attitude_cmd (JointState roll,
+pitch, yaw [rad], collective [rad]; velocity: commanded rates, zero in this design).
+Safe behaviour: when the path is stale (older than input_timeout_s, or not covering
+the tick) the loop holds the position and heading it had when the path went stale.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from heli_plant import ros_io
+from heli_plant.config import ConfigError
+from heli_plant.loop_node import LoopNode, resolve_config_path, spin_node
+from heli_plant.vehicle import load_vehicle
+from heli_traj.smoother import Horizon
+
+from .law import SlowGains, slow_control, slow_tick
+
+SPECS = [
+    ('blend_speed_low_mps', 'double', 'hover blend: at and below, attitude on the commanded '
+     'heading [m/s]', (0.0, 100.0)),
+    ('blend_speed_high_mps', 'double', 'hover blend: at and above, on the commanded velocity '
+     '[m/s]', (0.0, 100.0)),
+    ('accel_feedforward', 'bool', 'feed the path acceleration forward into U [-]', None),
+    ('vehicle_file', 'string', "plant vehicle file (the mapping's default) [path]", None),
+    ('mapping_vehicle_file', 'string', "the mapping's vehicle file; empty: vehicle_file", None),
+] + ros_io.GAIN_SPECS
+
+
+def make_gains(values: dict, where: str = 'heli_slow_ctrl parameters') -> SlowGains:
+    kp, kd = ros_io.gains_from(values, where)
+    try:
+        return SlowGains(kp, kd, bool(values['accel_feedforward']),
+                         values['blend_speed_low_mps'], values['blend_speed_high_mps'])
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
+
+
+def mapping_file(values: dict) -> str:
+    return resolve_config_path(values['mapping_vehicle_file'] or values['vehicle_file'])
+
+
+class SlowNode(LoopNode):
+    def __init__(self, **kwargs):
+        super().__init__('heli_slow_ctrl', SPECS, **kwargs)
+        self.gains = make_gains(self.params)
+        self.mapping = load_vehicle(mapping_file(self.params))
+        self.add_post_set_parameters_callback(self._apply)
+        self.period = self.period_ns('rates.slow_hz')
+        self.traj_period = self.period_ns('rates.traj_hz')
+        self.pub = self.create_publisher(ros_io.JointState, ros_io.ATTITUDE_CMD_TOPIC,
+                                         ros_io.LOCKSTEP_QOS)
+        self.create_subscription(ros_io.Odometry, ros_io.STATE_TOPIC, self.on_state,
+                                 ros_io.LOCKSTEP_QOS)
+        self.create_subscription(ros_io.MultiDOFJointTrajectory, ros_io.PATH_TOPIC,
+                                 self.on_path, ros_io.LOCKSTEP_QOS)
+        self.paths = ros_io.StampBuffer(keep=50)
+        self.pending: dict[int, np.ndarray] = {}
+        self.last_state = None
+        self.hold = None
+        if self.lockstep:
+            self.grace_timer(self.process)
+        else:
+            self.create_timer(self.period * 1e-9, self.on_timer)
+
+    def validate(self, values):
+        make_gains(values)
+        if values['blend_speed_high_mps'] <= values['blend_speed_low_mps']:
+            raise ConfigError('blend_speed_high_mps: must be above blend_speed_low_mps')
+
+    def _apply(self, params):
+        self.params = ros_io.current_values(self, [s[0] for s in self._specs])
+        self.gains = make_gains(self.params)
+
+    def on_state(self, msg):
+        t, x = ros_io.msg_to_state(msg)
+        if not np.all(np.isfinite(x)):
+            self.report(t, ros_io.ERROR, 'non-finite state received: ignored')
+            return
+        self.last_state = (t, x)
+        if self.lockstep and t % self.period == 0:
+            self.pending[t] = x
+            self.process()
+
+    def on_path(self, msg):
+        t0, times, p, v, a, psi = ros_io.msg_to_horizon_arrays(msg)
+        if not all(np.all(np.isfinite(z)) for z in (p, v, a, psi)):
+            self.report(t0, ros_io.ERROR, 'non-finite path received: ignored')
+            return
+        self.paths.put(t0, Horizon(times, p, v, a, psi))
+        if self.lockstep:
+            self.process()
+
+    def process(self):
+        while self.pending:
+            t = min(self.pending)
+            h = self.paths.get(ros_io.last_tick(t, self.traj_period))
+            if not self.input_ready('path', h is not None):
+                return
+            self.tick(t, self.pending.pop(t))
+
+    def on_timer(self):
+        if self.last_state is None:
+            return
+        t_now = self.get_clock().now().nanoseconds
+        self.tick(t_now, self.last_state[1], stamp_now=t_now)
+
+    def tick(self, t: int, x: np.ndarray, stamp_now: int | None = None):
+        h_stamp, h = self.paths.latest(t if stamp_now is None else None)
+        timeout_ns = self.params['input_timeout_s'] * 1e9
+        usable = h is not None and t - h_stamp <= timeout_ns and t * 1e-9 <= h.times[-1] + 1e-12
+        if usable and t * 1e-9 >= h.times[0] - 1e-12:
+            self.hold = None
+            cmd = slow_tick(t * 1e-9, x, h, self.gains, self.mapping)
+            level, text = (ros_io.WARN, 'inverse kinematics infeasible: nearest solution') \
+                if cmd.infeasible else (ros_io.OK, 'tracking the path')
+        else:
+            if self.hold is None:
+                self.hold = (x[0:3].copy(), float(x[8]))
+            cmd = slow_control(x, self.hold[0], (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), self.hold[1],
+                               self.gains, self.mapping)
+            age = math.inf if h is None else (t - h_stamp) * 1e-9
+            level, text = ros_io.ERROR, f'path stale ({age:.3g} s): holding position'
+        self.pub.publish(ros_io.joint_state(t, ros_io.ATTITUDE_CMD_NAMES,
+                                            (*cmd.attitude, cmd.collective)))
+        self.report(t, level, text, {'U_mps2': [round(u, 4) for u in cmd.U]})
+
+
+def main(args=None):
+    spin_node(SlowNode, args, 'heli_slow_ctrl', with_preset=True)

@@ -1,0 +1,67 @@
+"""Trajectory node: publishes horizons of the commanded path on /heli/path.
+
+Lockstep: one horizon per trajectory tick of sim time (from /clock, catching up on
+every tick up to the clock, since /clock may be coalesced). Real time: a wall timer.
+"""
+from __future__ import annotations
+
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock as ClockMsg
+
+from heli_plant import ros_io
+from heli_plant.config import ConfigError
+from heli_plant.loop_node import LoopNode, spin_node
+
+from .scenario import load_scenario, scenario_path
+from .smoother import make_horizon
+
+SPECS = [
+    ('scenario', 'string', 'scenario name (config/scenarios/NAME.yaml) or file', None),
+    ('horizon_points', 'int', 'samples per published horizon', (2, 1000)),
+    ('horizon_step_s', 'double', 'spacing of the horizon samples [s]', (1e-4, 10.0)),
+]
+
+
+class TrajNode(LoopNode):
+    def __init__(self, **kwargs):
+        super().__init__('heli_traj', SPECS, **kwargs)
+        self.scenario = load_scenario(scenario_path(self.params['scenario']))
+        self.path = self.scenario.path()
+        self.period = self.period_ns('rates.traj_hz')
+        self.n = int(self.params['horizon_points'])
+        self.step_ns = round(self.params['horizon_step_s'] * 1e9)
+        self.pub = self.create_publisher(ros_io.MultiDOFJointTrajectory, ros_io.PATH_TOPIC,
+                                         ros_io.LOCKSTEP_QOS)
+        self.next_tick = 0
+        if self.lockstep:
+            qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+            self.create_subscription(ClockMsg, '/clock', self.on_clock, qos)
+        else:
+            self.create_timer(self.period * 1e-9, self.on_timer)
+
+    def validate(self, values):
+        if values['horizon_points'] < 2:
+            raise ConfigError('horizon_points: need at least 2')
+        span = (values['horizon_points'] - 1) * values['horizon_step_s']
+        if span < 1.0 / values['rates.traj_hz']:
+            raise ConfigError(f'horizon_points: the horizon ({span} s) must span one '
+                              'trajectory period')
+
+    def publish_at(self, t_ns: int) -> None:
+        h = make_horizon(self.path, t_ns * 1e-9, self.n, self.step_ns * 1e-9)
+        self.pub.publish(ros_io.horizon_to_msg(t_ns, self.step_ns, h.p, h.v, h.a, h.psi))
+        self.report(t_ns, ros_io.OK, f'path {self.scenario.name}: horizon published',
+                    {'stamp_s': t_ns * 1e-9})
+
+    def on_clock(self, msg: ClockMsg) -> None:
+        now = ros_io.from_stamp(msg.clock)
+        while self.next_tick <= now:
+            self.publish_at(self.next_tick)
+            self.next_tick += self.period
+
+    def on_timer(self) -> None:
+        self.publish_at(self.get_clock().now().nanoseconds)
+
+
+def main(args=None):
+    spin_node(TrajNode, args, 'heli_traj')
