@@ -19,7 +19,7 @@ $(STAMP): requirements.txt $(foreach p,$(PKGS),src/$(p)/setup.py src/$(p)/setup.
 setup: $(STAMP)
 
 run: $(STAMP)
-	$(BIN)/heli sim slalom --out runs/slalom
+	$(BIN)/heli fly slalom --out runs/slalom
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q tests

@@ -2,6 +2,7 @@
 
     heli sim SCENARIO [--preset paper|default|FILE] [--vehicle FILE] [--mapping-vehicle FILE]
              [--out DIR] [--json]
+    heli fly SCENARIO [same options] [--processes] [--executor events|single]
     heli bench [--json]
 
 SCENARIO is a name in config/scenarios/ (hover, level, level_200kt, heading_step,
@@ -45,6 +46,23 @@ def cmd_sim(args) -> int:
     return 0
 
 
+def cmd_fly(args) -> int:
+    from .graph import run_graph
+    from .runs import format_metrics, write_metrics
+    res, metrics, settings = run_graph(args.scenario, args.preset, args.vehicle,
+                                       args.mapping_vehicle, processes=args.processes,
+                                       executor=args.executor)
+    if args.out is not None:
+        write_metrics(args.out, settings, metrics, graph='processes' if args.processes else 'one process')
+    where = 'four processes' if args.processes else f'one process, {args.executor} executor'
+    print(f'scenario {settings.scenario.name}, preset {settings.preset}, '
+          f'vehicle {settings.plant.name} (ROS 2 graph, lockstep, {where})')
+    print(format_metrics(metrics))
+    if args.json:
+        print(json.dumps(metrics))
+    return 0
+
+
 def cmd_bench(args) -> int:
     from .bench import benchmark
     numbers = benchmark()
@@ -61,6 +79,13 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser('sim', help='fly a scenario in the batch simulator')
     _add_run_args(p)
     p.set_defaults(func=cmd_sim)
+    p = sub.add_parser('fly', help='fly a scenario through the ROS 2 node graph (lockstep)')
+    _add_run_args(p)
+    p.add_argument('--processes', action='store_true',
+                   help='run the four nodes as separate OS processes (DDS on localhost)')
+    p.add_argument('--executor', choices=('events', 'single'), default='events',
+                   help='executor of the one-process graph (default: events)')
+    p.set_defaults(func=cmd_fly)
     p = sub.add_parser('bench', help='benchmark the numerical core')
     p.add_argument('--json', action='store_true')
     p.set_defaults(func=cmd_bench)
@@ -72,6 +97,9 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except NonFiniteStateError as exc:
         print(f'heli: simulation diverged: {exc}', file=sys.stderr)
+        return 1
+    except (RuntimeError, TimeoutError) as exc:
+        print(f'heli: the graph failed: {exc}', file=sys.stderr)
         return 1
 
 

@@ -8,7 +8,7 @@ import signal
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -124,12 +124,17 @@ def _init(domain_id: int, args: list[str]):
 
 def run_graph(scenario: str, preset: str = 'default', vehicle: str | None = None,
               mapping: str | None = None, processes: bool = False, domain_id: int | None = None,
-              executor: str = 'events', timeout_s: float = 600.0) -> tuple[GraphResult, dict, Settings]:
-    """Fly a scenario through the node graph in lockstep; returns (result, metrics, settings)."""
+              executor: str = 'events', timeout_s: float = 600.0,
+              duration_s: float | None = None) -> tuple[GraphResult, dict, Settings]:
+    """Fly a scenario through the node graph in lockstep for its duration (or duration_s
+    [s]); returns (result, metrics, settings)."""
     settings = load_settings(scenario, preset, vehicle, mapping)
+    if duration_s is not None:
+        settings = replace(settings, scenario=replace(settings.scenario, duration_s=float(duration_s)))
     cdir = config_dir()
     pfile = preset if preset.endswith('.yaml') else str(cdir / 'presets' / f'{preset}.yaml')
     args = ros_args([str(cdir / 'heli.yaml'), pfile], scenario, vehicle, mapping)
+    args += ['-p', f'heli_plant:duration_s:={settings.scenario.duration_s}']
     if domain_id is None:
         domain_id = int(os.environ.get('ROS_DOMAIN_ID', '0'))
     if processes:

@@ -34,8 +34,15 @@ def write_outputs(out: Path, settings: Settings, res: SimResult, metrics: dict) 
         saturated=res.saturated, infeasible=res.infeasible,
         path_p=p_c, path_v=v_c, path_a=a_c, path_psi=psi_c,
         x_final=res.x_final, t_final=res.t_final)
-    doc = {'scenario': sc.name, 'preset': settings.preset, 'vehicle': settings.plant.name,
-           'mapping_vehicle': settings.mapping.name, **metrics}
+    write_metrics(out, settings, metrics, graph='batch simulator')
+
+
+def write_metrics(out: Path, settings: Settings, metrics: dict, graph: str) -> None:
+    """``metrics.json``: the metrics with the scenario, preset, vehicles and how it ran."""
+    out.mkdir(parents=True, exist_ok=True)
+    doc = {'scenario': settings.scenario.name, 'preset': settings.preset,
+           'vehicle': settings.plant.name, 'mapping_vehicle': settings.mapping.name,
+           'run': graph, **metrics}
     (out / 'metrics.json').write_text(json.dumps(doc, indent=2) + '\n')
 
 

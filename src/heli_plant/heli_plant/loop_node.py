@@ -137,12 +137,18 @@ class LoopNode(Node):
 def spin_node(node_factory, args=None, node_name='', with_preset=False) -> None:
     """main() of a node: rclpy init with the default parameter files, spin, tidy up
     (the Jazzy demos' pattern)."""
+    import sys
+
     import rclpy
     from rclpy.executors import ExternalShutdownException
-    rclpy.init(args=default_ros_args(args, node_name, with_preset))
+    full = default_ros_args(args, node_name, with_preset)
+    rclpy.init(args=full)
     node = None
     try:
         node = node_factory()
+        if full != list(sys.argv if args is None else args):
+            files = [full[i + 1] for i, a in enumerate(full) if a == '--params-file']
+            node.get_logger().info('no --params-file given: using ' + ', '.join(files))
         while rclpy.ok() and not getattr(node, 'finished', False):
             rclpy.spin_once(node, timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):

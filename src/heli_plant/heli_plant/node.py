@@ -61,8 +61,12 @@ class PlantNode(LoopNode):
                                  ros_io.LOCKSTEP_QOS)
         if self.lockstep:
             self.grace_timer(self.advance)
+            self.get_logger().info(
+                f'scenario {self.scenario.name}, vehicle {self.vehicle.name}, lockstep: waiting '
+                f'for {self.params["wait_subscribers"]} state subscribers and a controls publisher')
         else:
             self.create_timer(self.dt_ns * 1e-9, self.on_timer)
+            self.get_logger().info(f'scenario {self.scenario.name}, vehicle {self.vehicle.name}, real time')
 
     def validate(self, values):
         plant, fast = values['rates.plant_hz'], values['rates.fast_hz']

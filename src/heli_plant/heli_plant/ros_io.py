@@ -300,10 +300,18 @@ GAIN_SPECS = [
 ]
 
 
+_GAIN_KEYS = {'gains': ('kp', 'kd'), 'poles': ('poles',), 'damping': ('zeta', 'omega_n')}
+
+
 def gains_from(values: dict, where: str) -> tuple[float, float]:
-    """(Kp, Kd) from the gains.* parameters, with the core's checks."""
+    """(Kp, Kd) from the gains.* parameters of the selected mode, with the core's checks
+    (keys of the other modes may be set too: a node keeps them across a mode change)."""
     from .config import Section, pd_gains
-    spec = {k.split('.', 1)[1]: v for k, v in values.items() if k.startswith('gains.')}
+    mode = require(values, 'gains.mode')
+    spec = {'mode': mode}
+    for k in _GAIN_KEYS.get(mode, ()):
+        if f'gains.{k}' in values:
+            spec[k] = values[f'gains.{k}']
     return pd_gains(Section(spec, where, 'gains.'))
 
 

@@ -67,9 +67,9 @@ class SlowNode(LoopNode):
             self.create_timer(self.period * 1e-9, self.on_timer)
 
     def validate(self, values):
-        make_gains(values)
         if values['blend_speed_high_mps'] <= values['blend_speed_low_mps']:
             raise ConfigError('blend_speed_high_mps: must be above blend_speed_low_mps')
+        make_gains(values)
 
     def _apply(self, params):
         self.params = ros_io.current_values(self, [s[0] for s in self._specs])

@@ -1,0 +1,388 @@
+"""ROS 2 nodes with in-process executors: each node alone (the test drives time and
+inputs), the four together against the batch simulator, timeouts, bad parameters,
+non-finite inputs, four processes, and the colcon install layout."""
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip('rclpy')
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rosgraph_msgs.msg import Clock as ClockMsg  # noqa: E402
+
+from heli_bringup.graph import run_graph  # noqa: E402
+from heli_bringup.runs import run_batch  # noqa: E402
+from heli_bringup.sim import simulate  # noqa: E402
+from heli_fast_ctrl.law import fast_control  # noqa: E402
+from heli_fast_ctrl.node import FastNode  # noqa: E402
+from heli_plant import ros_io  # noqa: E402
+from heli_plant.model import plant_step  # noqa: E402
+from heli_plant.node import PlantNode  # noqa: E402
+from heli_slow_ctrl.law import slow_control, slow_tick  # noqa: E402
+from heli_slow_ctrl.node import SlowNode  # noqa: E402
+from heli_traj.node import TrajNode  # noqa: E402
+from heli_traj.smoother import Horizon, make_horizon  # noqa: E402
+
+DOMAIN = 100 + os.getpid() % 100
+MS = 1_000_000
+
+
+@pytest.fixture
+def ros(cdir):
+    """A fresh context per test, on a domain of this test run, with the project's
+    parameter files; nodes and executor are torn down in finally."""
+    made = []
+
+    def start(*overrides):
+        args = ['--ros-args', '--params-file', str(cdir / 'heli.yaml'),
+                '--params-file', str(cdir / 'presets' / 'default.yaml'), '-p', 'scenario:=slalom']
+        for o in overrides:
+            args += ['-p', o]
+        ctx = rclpy.Context()
+        rclpy.init(context=ctx, args=args, domain_id=DOMAIN)
+        ex = SingleThreadedExecutor(context=ctx)
+        made.append((ctx, ex, []))
+        return ctx, ex, made[-1][2]
+    try:
+        yield start
+    finally:
+        for ctx, ex, nodes in made:
+            ex.shutdown()
+            for n in nodes:
+                n.destroy_node()
+            rclpy.try_shutdown(context=ctx)
+
+
+class Probe:
+    """The test's own node: publishes inputs, records outputs by stamp."""
+
+    def __init__(self, ctx, ex, nodes):
+        self.node = rclpy.create_node('probe', context=ctx)
+        nodes.append(self.node)
+        ex.add_node(self.node)
+        self.ex = ex
+        self.got = {}
+        self.pubs = {}
+
+    def listen(self, topic, typ, key=lambda m: ros_io.from_stamp(m.header.stamp)):
+        self.got[topic] = {}
+        qos = ros_io.DIAGNOSTICS_QOS if topic in (ros_io.DIAGNOSTICS_TOPIC, '/clock') \
+            else ros_io.LOCKSTEP_QOS
+        self.node.create_subscription(typ, topic, lambda m: self.got[topic].__setitem__(key(m), m), qos)
+
+    def publish(self, topic, typ, msg):
+        if topic not in self.pubs:
+            qos = ros_io.LOCKSTEP_QOS if topic != '/clock' else 10
+            self.pubs[topic] = self.node.create_publisher(typ, topic, qos)
+        self.pubs[topic].publish(msg)
+
+    def spin_until(self, cond, timeout=10.0):
+        t0 = time.monotonic()
+        while not cond():
+            self.ex.spin_once(timeout_sec=0.02)
+            if time.monotonic() - t0 > timeout:
+                raise AssertionError('timed out waiting')
+
+    def diag_messages(self):
+        return [m.status[0] for m in self.got[ros_io.DIAGNOSTICS_TOPIC].values()]
+
+
+def _add(ex, nodes, node):
+    nodes.append(node)
+    ex.add_node(node)
+    return node
+
+
+def _trim_x(settings_for):
+    s = settings_for('slalom')
+    x, u = s.scenario.initial_state(s.plant)
+    return s, x, u
+
+
+def test_traj_node_publishes_horizons_on_sim_time(ros, settings_for):
+    ctx, ex, nodes = ros()
+    _add(ex, nodes, TrajNode(context=ctx))
+    probe = Probe(ctx, ex, nodes)
+    probe.listen(ros_io.PATH_TOPIC, ros_io.MultiDOFJointTrajectory)
+    probe.publish('/clock', ClockMsg, ClockMsg(clock=ros_io.to_stamp(250 * MS)))
+    probe.spin_until(lambda: len(probe.got[ros_io.PATH_TOPIC]) == 3)
+    assert sorted(probe.got[ros_io.PATH_TOPIC]) == [0, 100 * MS, 200 * MS]
+    s = settings_for('slalom')
+    m = probe.got[ros_io.PATH_TOPIC][100 * MS]
+    assert m.header.frame_id == 'map_ned' and m.joint_names == ['base_link_frd']
+    t0, times, p, v, a, psi = ros_io.msg_to_horizon_arrays(m)
+    assert len(times) == s.horizon_points
+    np.testing.assert_allclose(times, 0.1 + 0.05 * np.arange(21), atol=1e-12)
+    ref = make_horizon(s.scenario.path(), 0.1, 21, 0.05)
+    np.testing.assert_allclose(p, ref.p, atol=1e-12)
+    np.testing.assert_allclose(v, ref.v, atol=1e-12)
+    np.testing.assert_allclose(a, ref.a, atol=1e-12)
+    np.testing.assert_allclose(psi, ref.psi, atol=1e-12)
+
+
+def test_slow_node_computes_its_tick_from_inputs_stamped_for_it(ros, settings_for):
+    s, x, _ = _trim_x(settings_for)
+    x = x.copy()
+    x[0:3] += (1.0, -2.0, 0.5)
+    ctx, ex, nodes = ros()
+    _add(ex, nodes, SlowNode(context=ctx))
+    probe = Probe(ctx, ex, nodes)
+    probe.listen(ros_io.ATTITUDE_CMD_TOPIC, ros_io.JointState)
+    h = make_horizon(s.scenario.path(), 0.0, 21, 0.05)
+    state_msg = ros_io.state_to_msg(0, x)
+    probe.publish(ros_io.STATE_TOPIC, ros_io.Odometry, state_msg)
+    # the tick waits for the path stamped for it
+    probe.spin_until(lambda: True)
+    for _ in range(10):
+        ex.spin_once(timeout_sec=0.01)
+    assert not probe.got[ros_io.ATTITUDE_CMD_TOPIC]
+    probe.publish(ros_io.PATH_TOPIC, ros_io.MultiDOFJointTrajectory,
+                  ros_io.horizon_to_msg(0, 50 * MS, h.p, h.v, h.a, h.psi))
+    probe.spin_until(lambda: 0 in probe.got[ros_io.ATTITUDE_CMD_TOPIC])
+    m = probe.got[ros_io.ATTITUDE_CMD_TOPIC][0]
+    assert list(m.name) == ['roll', 'pitch', 'yaw', 'collective']
+    _, xs = ros_io.msg_to_state(state_msg)
+    expect = slow_tick(0.0, xs, h, s.slow_gains, s.mapping)
+    np.testing.assert_allclose(m.position, (*expect.attitude, expect.collective), atol=1e-12)
+
+
+def test_fast_node_computes_controls(ros, settings_for):
+    s, x, _ = _trim_x(settings_for)
+    ctx, ex, nodes = ros()
+    _add(ex, nodes, FastNode(context=ctx))
+    probe = Probe(ctx, ex, nodes)
+    probe.listen(ros_io.CONTROLS_TOPIC, ros_io.JointState)
+    cmd = (0.05, -0.02, 0.1, 0.01)
+    probe.publish(ros_io.ATTITUDE_CMD_TOPIC, ros_io.JointState,
+                  ros_io.joint_state(0, ros_io.ATTITUDE_CMD_NAMES, cmd))
+    for k in range(3):  # 0, 10 ms, 20 ms: all use the slow command stamped 0
+        probe.publish(ros_io.STATE_TOPIC, ros_io.Odometry, ros_io.state_to_msg(k * 10 * MS, x))
+    probe.spin_until(lambda: len(probe.got[ros_io.CONTROLS_TOPIC]) == 3)
+    m = probe.got[ros_io.CONTROLS_TOPIC][20 * MS]
+    assert list(m.name) == ['lateral_cyclic', 'longitudinal_cyclic', 'pedal', 'collective']
+    _, xs = ros_io.msg_to_state(ros_io.state_to_msg(0, x))
+    lat, lon, col, ped = fast_control(xs, cmd[0:3], cmd[3], s.fast_gains, s.mapping)
+    np.testing.assert_allclose(m.position, (lat, lon, ped, col), atol=1e-12)
+
+
+def test_plant_node_waits_for_the_control_stamped_for_each_fast_tick(ros, settings_for):
+    s, x0, u0 = _trim_x(settings_for)
+    ctx, ex, nodes = ros('heli_plant:wait_subscribers:=1')
+    plant = _add(ex, nodes, PlantNode(context=ctx))
+    probe = Probe(ctx, ex, nodes)
+    probe.listen(ros_io.STATE_TOPIC, ros_io.Odometry)
+    probe.listen('/clock', ClockMsg, key=lambda m: ros_io.from_stamp(m.clock))
+    probe.publish(ros_io.CONTROLS_TOPIC, ros_io.JointState, ros_io.controls_to_msg(10 * MS, u0))
+    probe.spin_until(lambda: 0 in probe.got[ros_io.STATE_TOPIC])
+    for _ in range(20):
+        ex.spin_once(timeout_sec=0.01)
+    assert sorted(probe.got[ros_io.STATE_TOPIC]) == [0]  # no control stamped 0 yet
+    u = (0.01, -0.02, 0.005, 0.0)
+    probe.publish(ros_io.CONTROLS_TOPIC, ros_io.JointState, ros_io.controls_to_msg(0, u))
+    probe.spin_until(lambda: 15 * MS in probe.got[ros_io.STATE_TOPIC])
+    assert sorted(probe.got[ros_io.STATE_TOPIC]) == [0, 5 * MS, 10 * MS, 15 * MS]
+    assert 10 * MS in probe.got['/clock']
+    x, ua = list(x0), tuple(u0)
+    for k, cmd in enumerate((u, u, u0)):
+        x, act = plant_step(k * 0.005, x, ua, cmd, 0.005, s.plant)
+        ua = act.u
+    _, got = ros_io.msg_to_state(probe.got[ros_io.STATE_TOPIC][15 * MS])
+    np.testing.assert_allclose(got, x[:12], atol=1e-12)
+    assert plant.t == 20 * MS  # and it waits for the control stamped 20 ms
+
+
+def test_four_nodes_in_lockstep_equal_the_batch_simulator(settings_for):
+    res, m, s = run_graph('heading_step', 'default', domain_id=DOMAIN)
+    b, mb = run_batch(s)
+    assert np.abs(res.x_final - b.x_final[:12]).max() < 1e-9
+    assert np.abs(res.x - b.x[:, :12]).max() < 1e-9
+    for k in m:
+        if k not in ('wall_time_s', 'real_time_factor'):
+            assert m[k] == pytest.approx(mb[k], abs=1e-9), k
+    assert res.counts['controls'] == 3700 and res.counts['attitude_cmd'] == 740
+
+
+def test_paper_preset_through_the_graph_too(settings_for):
+    res, m, s = run_graph('heading_step', 'paper', domain_id=DOMAIN, duration_s=8.0)
+    b = simulate(s, 8.0)
+    assert np.abs(res.x_final - b.x_final[:12]).max() < 1e-9
+
+
+def test_fast_loop_holds_level_attitude_when_the_command_stops(ros, settings_for):
+    s, x, _ = _trim_x(settings_for)
+    x = x.copy()
+    x[6:9] = (0.2, -0.1, 0.3)
+    ctx, ex, nodes = ros('lockstep_grace_s:=0.2', 'input_timeout_s:=0.1')
+    _add(ex, nodes, FastNode(context=ctx))
+    probe = Probe(ctx, ex, nodes)
+    probe.listen(ros_io.CONTROLS_TOPIC, ros_io.JointState)
+    probe.listen(ros_io.DIAGNOSTICS_TOPIC, ros_io.DiagnosticArray)
+    probe.publish(ros_io.ATTITUDE_CMD_TOPIC, ros_io.JointState,
+                  ros_io.joint_state(0, ros_io.ATTITUDE_CMD_NAMES, (0.1, 0.0, 0.0, 0.02)))
+    for k in range(0, 30):  # the slow loop never sends the command stamped 50 ms
+        probe.publish(ros_io.STATE_TOPIC, ros_io.Odometry, ros_io.state_to_msg(k * 10 * MS, x))
+    probe.spin_until(lambda: 290 * MS in probe.got[ros_io.CONTROLS_TOPIC])
+    _, xs = ros_io.msg_to_state(ros_io.state_to_msg(0, x))
+    fresh = probe.got[ros_io.CONTROLS_TOPIC][40 * MS]
+    lat, lon, col, ped = fast_control(xs, (0.1, 0.0, 0.0), 0.02, s.fast_gains, s.mapping)
+    np.testing.assert_allclose(fresh.position, (lat, lon, ped, col), atol=1e-12)
+    held = probe.got[ros_io.CONTROLS_TOPIC][290 * MS]
+    lat, lon, col, ped = fast_control(xs, (0.0, 0.0, xs[8]), 0.02, s.fast_gains, s.mapping)
+    np.testing.assert_allclose(held.position, (lat, lon, ped, col), atol=1e-12)
+    probe.spin_until(lambda: any(st.level == ros_io.ERROR for st in probe.diag_messages()))
+    err = [st for st in probe.diag_messages() if st.level == ros_io.ERROR][0]
+    assert 'holding level attitude' in err.message and err.name == 'heli_fast_ctrl'
+
+
+def test_slow_loop_holds_position_when_the_path_stops(ros, settings_for):
+    s, x, _ = _trim_x(settings_for)
+    ctx, ex, nodes = ros('lockstep_grace_s:=0.2', 'input_timeout_s:=0.5')
+    _add(ex, nodes, SlowNode(context=ctx))
+    probe = Probe(ctx, ex, nodes)
+    probe.listen(ros_io.ATTITUDE_CMD_TOPIC, ros_io.JointState)
+    probe.listen(ros_io.DIAGNOSTICS_TOPIC, ros_io.DiagnosticArray)
+    h = make_horizon(s.scenario.path(), 0.0, 21, 0.05)
+    probe.publish(ros_io.PATH_TOPIC, ros_io.MultiDOFJointTrajectory,
+                  ros_io.horizon_to_msg(0, 50 * MS, h.p, h.v, h.a, h.psi))
+    for k in range(15):  # states every 50 ms up to 0.7 s, the path only at 0
+        xk = x.copy()
+        xk[0:3] += xk[3:6] * 0.05 * k
+        probe.publish(ros_io.STATE_TOPIC, ros_io.Odometry, ros_io.state_to_msg(k * 50 * MS, xk))
+    probe.spin_until(lambda: 700 * MS in probe.got[ros_io.ATTITUDE_CMD_TOPIC])
+    # 0.5 s: the path (stamped 0) is exactly input_timeout_s old: still tracked
+    _, x10 = ros_io.msg_to_state(ros_io.state_to_msg(0, x + np.r_[x[3:6] * 0.5, np.zeros(10)]))
+    expect = slow_tick(0.5, x10, Horizon(h.times, h.p, h.v, h.a, h.psi), s.slow_gains, s.mapping)
+    np.testing.assert_allclose(probe.got[ros_io.ATTITUDE_CMD_TOPIC][500 * MS].position[0:3],
+                               expect.attitude, atol=1e-9)
+    # 0.55 s: stale: hold the position and heading of that tick
+    _, x11 = ros_io.msg_to_state(ros_io.state_to_msg(0, x + np.r_[x[3:6] * 0.55, np.zeros(10)]))
+    _, x14 = ros_io.msg_to_state(ros_io.state_to_msg(0, x + np.r_[x[3:6] * 0.7, np.zeros(10)]))
+    hold = slow_control(x14, x11[0:3], (0, 0, 0), (0, 0, 0), x11[8], s.slow_gains, s.mapping)
+    np.testing.assert_allclose(probe.got[ros_io.ATTITUDE_CMD_TOPIC][700 * MS].position,
+                               (*hold.attitude, hold.collective), atol=1e-9)
+    probe.spin_until(lambda: any(st.level == ros_io.ERROR for st in probe.diag_messages()))
+    err = [st for st in probe.diag_messages() if st.level == ros_io.ERROR][0]
+    assert 'holding position' in err.message and err.name == 'heli_slow_ctrl'
+
+
+def test_bad_parameters_are_rejected_with_a_reason(ros):
+    ctx, ex, nodes = ros()
+    slow = _add(ex, nodes, SlowNode(context=ctx))
+    r = slow.set_parameters_atomically([
+        Parameter('gains.mode', Parameter.Type.STRING, 'poles'),
+        Parameter('gains.poles', Parameter.Type.DOUBLE_ARRAY, [1.0, 1.0])])
+    assert not r.successful and 'real part must be negative' in r.reason
+    r = slow.set_parameters([Parameter('gains.mode', Parameter.Type.STRING, 'poles')])
+    assert not r[0].successful and 'gains.poles: missing key' in r[0].reason
+    r = slow.set_parameters([Parameter('blend_speed_high_mps', Parameter.Type.DOUBLE, 0.5)])
+    assert not r[0].successful and 'blend_speed_high_mps' in r[0].reason
+    r = slow.set_parameters([Parameter('input_timeout_s', Parameter.Type.DOUBLE, -1.0)])
+    assert not r[0].successful
+    r = slow.set_parameters([Parameter('rates.slow_hz', Parameter.Type.DOUBLE, 50.0)])
+    assert not r[0].successful and 'read-only' in r[0].reason
+    gains_before = slow.gains
+    r = slow.set_parameters_atomically([
+        Parameter('gains.kp', Parameter.Type.DOUBLE, 1.5),
+        Parameter('gains.kd', Parameter.Type.DOUBLE, 2.5)])
+    assert r.successful
+    assert (slow.gains.kp, slow.gains.kd) == (1.5, 2.5) and gains_before.kp != 1.5
+
+
+def test_missing_parameter_file_is_a_clear_error(cdir):
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, args=['--ros-args', '-p', 'lockstep:=true'], domain_id=DOMAIN)
+    try:
+        with pytest.raises(Exception, match="parameter 'rates.traj_hz' is not set"):
+            FastNode(context=ctx)
+    finally:
+        rclpy.try_shutdown(context=ctx)
+
+
+def test_non_finite_state_is_rejected_without_a_crash(ros, settings_for):
+    s, x, _ = _trim_x(settings_for)
+    ctx, ex, nodes = ros()
+    _add(ex, nodes, FastNode(context=ctx))
+    probe = Probe(ctx, ex, nodes)
+    probe.listen(ros_io.CONTROLS_TOPIC, ros_io.JointState)
+    probe.listen(ros_io.DIAGNOSTICS_TOPIC, ros_io.DiagnosticArray)
+    probe.publish(ros_io.ATTITUDE_CMD_TOPIC, ros_io.JointState,
+                  ros_io.joint_state(0, ros_io.ATTITUDE_CMD_NAMES, (0.0, 0.0, 0.0, 0.0)))
+    bad = ros_io.state_to_msg(0, x)
+    bad.twist.twist.angular.y = math.nan
+    probe.publish(ros_io.STATE_TOPIC, ros_io.Odometry, bad)
+    probe.spin_until(lambda: any(st.level == ros_io.ERROR for st in probe.diag_messages()))
+    assert 'non-finite state' in probe.diag_messages()[0].message
+    assert not probe.got[ros_io.CONTROLS_TOPIC]
+    probe.publish(ros_io.STATE_TOPIC, ros_io.Odometry, ros_io.state_to_msg(10 * MS, x))
+    probe.spin_until(lambda: 10 * MS in probe.got[ros_io.CONTROLS_TOPIC])
+
+
+def test_four_processes_give_the_in_process_result():
+    a, ma, _ = run_graph('heading_step', 'default', domain_id=DOMAIN, duration_s=8.0)
+    b, mb, _ = run_graph('heading_step', 'default', domain_id=DOMAIN, duration_s=8.0, processes=True)
+    assert np.abs(a.x_final - b.x_final).max() < 1e-9
+    assert ma['pos_err_max_m'] == pytest.approx(mb['pos_err_max_m'], abs=1e-9)
+
+
+def test_quaternion_conversion_round_trip_and_matches_L_BI():
+    from heli_plant.rotations import L_BI
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        att = (rng.uniform(-3, 3), rng.uniform(-1.5, 1.5), rng.uniform(-3, 3))
+        q = ros_io.quaternion_from_euler(*att)
+        w, x, y, z = q.w, q.x, q.y, q.z
+        R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                      [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+        np.testing.assert_allclose(R, L_BI(*att).T, atol=1e-12)  # body -> NED
+        np.testing.assert_allclose(L_BI(*ros_io.euler_from_quaternion(q)), L_BI(*att), atol=1e-12)
+
+
+def test_state_message_round_trip_and_frames(settings_for):
+    s, x, _ = _trim_x(settings_for)
+    x = x.copy()
+    x[3:12] = (20.0, -3.0, 1.0, 0.2, -0.1, 2.0, 0.05, -0.02, 0.3)
+    m = ros_io.state_to_msg(123_456_789, x)
+    assert m.header.frame_id == 'map_ned' and m.child_frame_id == 'base_link_frd'
+    t, back = ros_io.msg_to_state(m)
+    assert t == 123_456_789
+    np.testing.assert_allclose(back, x[:12], atol=1e-12)
+    u = (0.1, -0.2, 0.3, -0.4)
+    assert ros_io.msg_to_controls(ros_io.controls_to_msg(5, u)) == (5, u)
+
+
+@pytest.mark.skipif(not (Path(sys.executable).parent / 'colcon').exists(), reason='colcon not installed')
+def test_colcon_build_installs_each_executable_under_lib_pkg(tmp_path):
+    """What `ros2 run <pkg> <exe>` needs: install/<pkg>/lib/<pkg>/<exe>, and it starts."""
+    repo = Path(__file__).resolve().parents[1]
+    colcon = Path(sys.executable).parent / 'colcon'
+    out = subprocess.run([str(colcon), '--log-base', str(tmp_path / 'log'), 'build', '--base-paths',
+                          str(repo / 'src'), '--build-base', str(tmp_path / 'build'),
+                          '--install-base', str(tmp_path / 'install')],
+                         capture_output=True, text=True, cwd=tmp_path, timeout=300)
+    assert out.returncode == 0, out.stdout + out.stderr
+    inst = tmp_path / 'install'
+    for pkg, exe in [('heli_plant', 'plant_node'), ('heli_traj', 'traj_node'),
+                     ('heli_slow_ctrl', 'slow_node'), ('heli_fast_ctrl', 'fast_node'),
+                     ('heli_bringup', 'heli')]:
+        assert (inst / pkg / 'lib' / pkg / exe).is_file(), (pkg, exe)
+    assert (inst / 'heli_bringup' / 'share' / 'heli_bringup' / 'config' / 'heli.yaml').is_file()
+    env = dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN), AMENT_PREFIX_PATH=os.pathsep.join(
+        str(inst / p) for p in ('heli_plant', 'heli_traj', 'heli_slow_ctrl', 'heli_fast_ctrl', 'heli_bringup')),
+        PYTHONPATH=os.pathsep.join(str(p) for p in inst.glob('*/lib/python3*/site-packages')))
+    env.pop('HELI_CONFIG_DIR', None)
+    for pkg, exe in [('heli_plant', 'plant_node'), ('heli_fast_ctrl', 'fast_node')]:
+        p = subprocess.Popen([str(inst / pkg / 'lib' / pkg / exe)], env=env, cwd=tmp_path,
+                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        time.sleep(3.0)
+        p.send_signal(signal.SIGINT)
+        text, _ = p.communicate(timeout=10)
+        assert p.returncode == 0, text
+        assert 'no --params-file given: using' in text and str(inst) in text, text
