@@ -386,3 +386,40 @@ def test_colcon_build_installs_each_executable_under_lib_pkg(tmp_path):
         text, _ = p.communicate(timeout=10)
         assert p.returncode == 0, text
         assert 'no --params-file given: using' in text and str(inst) in text, text
+
+
+def test_real_time_mode_nothing_waits_and_stale_inputs_are_reported(ros, settings_for):
+    """Without lockstep the fast loop runs on its wall timer with the latest inputs: with a
+    state but no attitude command it still publishes (level hold) and reports the stale input."""
+    s, x, _ = _trim_x(settings_for)
+    ctx, ex, nodes = ros('lockstep:=false', 'input_timeout_s:=0.1')
+    fast = _add(ex, nodes, FastNode(context=ctx))
+    assert not fast.get_parameter('use_sim_time').value
+    probe = Probe(ctx, ex, nodes)
+    probe.listen(ros_io.CONTROLS_TOPIC, ros_io.JointState)
+    probe.listen(ros_io.DIAGNOSTICS_TOPIC, ros_io.DiagnosticArray)
+    now = fast.get_clock().now().nanoseconds
+    probe.publish(ros_io.STATE_TOPIC, ros_io.Odometry, ros_io.state_to_msg(now, x))
+    probe.spin_until(lambda: len(probe.got[ros_io.CONTROLS_TOPIC]) >= 20)
+    stamps = sorted(probe.got[ros_io.CONTROLS_TOPIC])
+    assert np.median(np.diff(stamps)) == pytest.approx(10 * MS, rel=0.3)  # 100 Hz wall timer
+    assert any('stale' in st.message and st.level == ros_io.ERROR for st in probe.diag_messages())
+
+
+def test_real_time_graph_flies(ros, settings_for):
+    """The four nodes with lockstep off, on wall clocks: the plant integrates at its rate
+    and the loops keep the aircraft on the path for a couple of seconds."""
+    ctx, ex, nodes = ros('lockstep:=false')
+    for cls in (TrajNode, SlowNode, FastNode):
+        _add(ex, nodes, cls(context=ctx))
+    plant = _add(ex, nodes, PlantNode(context=ctx))
+    probe = Probe(ctx, ex, nodes)
+    probe.listen(ros_io.STATE_TOPIC, ros_io.Odometry)
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 2.5:
+        ex.spin_once(timeout_sec=0.001)
+    states = probe.got[ros_io.STATE_TOPIC]
+    assert len(states) > 100 and plant.failed is None
+    _, x_last = ros_io.msg_to_state(states[max(states)])
+    assert np.all(np.isfinite(x_last))
+    assert abs(x_last[2] - (-30.0)) < 1.0 and abs(x_last[1]) < 1.0  # still on the slalom lead-in

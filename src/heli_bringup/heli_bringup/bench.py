@@ -40,3 +40,21 @@ def benchmark(repeat: int = 3) -> dict:
              + 1e9 / r.slow_ns * out['slow_control_us']) * 1e-6
     out['laws_and_plant_share_of_wall'] = per_s * out['slalom_default_real_time_factor']
     return {k: float(np.round(v, 3)) for k, v in out.items()}
+
+
+def graph_benchmark(scenario: str = 'slalom', domain_id: int | None = None) -> dict:
+    """Real-time factors of the same flight in the batch simulator, the lockstep graph in
+    one process (events and single-threaded executors) and in four processes, one run each."""
+    from .graph import run_graph
+    s = load_settings(scenario, 'default')
+    out = {f'{scenario}_batch_real_time_factor': run_batch(s)[1]['real_time_factor']}
+    for label, kw in (('graph_one_process_events', {'executor': 'events'}),
+                      ('graph_one_process_single', {'executor': 'single'}),
+                      ('graph_four_processes', {'processes': True})):
+        _, m, _ = run_graph(scenario, 'default', domain_id=domain_id, **kw)
+        out[f'{scenario}_{label}_real_time_factor'] = m['real_time_factor']
+    steps = s.scenario.duration_s / s.rates.plant_dt
+    for k in list(out):
+        out[k.replace('real_time_factor', 'ms_per_plant_step')] = \
+            s.scenario.duration_s / out[k] / steps * 1e3
+    return {k: float(np.round(v, 3)) for k, v in out.items()}

@@ -3,7 +3,7 @@
     heli sim SCENARIO [--preset paper|default|FILE] [--vehicle FILE] [--mapping-vehicle FILE]
              [--out DIR] [--json]
     heli fly SCENARIO [same options] [--processes] [--executor events|single]
-    heli bench [--json]
+    heli bench [--graph] [--json]
 
 SCENARIO is a name in config/scenarios/ (hover, level, level_200kt, heading_step,
 slalom) or a path to a scenario file. Errors in the configuration or a diverging
@@ -64,8 +64,8 @@ def cmd_fly(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from .bench import benchmark
-    numbers = benchmark()
+    from .bench import benchmark, graph_benchmark
+    numbers = graph_benchmark() if args.graph else benchmark()
     from .runs import format_metrics
     print(format_metrics(numbers))
     if args.json:
@@ -86,7 +86,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument('--executor', choices=('events', 'single'), default='events',
                    help='executor of the one-process graph (default: events)')
     p.set_defaults(func=cmd_fly)
-    p = sub.add_parser('bench', help='benchmark the numerical core')
+    p = sub.add_parser('bench', help='benchmark the numerical core (or, with --graph, the node graph)')
+    p.add_argument('--graph', action='store_true',
+                   help='the slalom through the batch simulator, the graph in one process and in four')
     p.add_argument('--json', action='store_true')
     p.set_defaults(func=cmd_bench)
     args = parser.parse_args(argv)
