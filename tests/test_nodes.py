@@ -30,8 +30,16 @@ from heli_slow_ctrl.node import SlowNode  # noqa: E402
 from heli_traj.node import TrajNode  # noqa: E402
 from heli_traj.smoother import Horizon, make_horizon  # noqa: E402
 
-DOMAIN = 100 + os.getpid() % 100
 MS = 1_000_000
+_BASE = 10 + (os.getpid() % 8) * 25
+_COUNT = [0]
+
+
+def fresh_domain() -> int:
+    """A DDS domain of its own for each test (and for each test run): nothing a previous
+    test published, transient-local samples included, can reach the next one."""
+    _COUNT[0] += 1
+    return _BASE + _COUNT[0] % 25
 
 
 @pytest.fixture
@@ -39,6 +47,7 @@ def ros(cdir):
     """A fresh context per test, on a domain of this test run, with the project's
     parameter files; nodes and executor are torn down in finally."""
     made = []
+    domain = fresh_domain()
 
     def start(*overrides):
         args = ['--ros-args', '--params-file', str(cdir / 'heli.yaml'),
@@ -46,7 +55,7 @@ def ros(cdir):
         for o in overrides:
             args += ['-p', o]
         ctx = rclpy.Context()
-        rclpy.init(context=ctx, args=args, domain_id=DOMAIN)
+        rclpy.init(context=ctx, args=args, domain_id=domain)
         ex = SingleThreadedExecutor(context=ctx)
         made.append((ctx, ex, []))
         return ctx, ex, made[-1][2]
@@ -73,13 +82,13 @@ class Probe:
 
     def listen(self, topic, typ, key=lambda m: ros_io.from_stamp(m.header.stamp)):
         self.got[topic] = {}
-        qos = ros_io.DIAGNOSTICS_QOS if topic in (ros_io.DIAGNOSTICS_TOPIC, '/clock') \
-            else ros_io.LOCKSTEP_QOS
+        qos = {ros_io.DIAGNOSTICS_TOPIC: ros_io.DIAGNOSTICS_QOS,
+               '/clock': ros_io.DIAGNOSTICS_QOS}.get(topic, ros_io.LOCKSTEP_QOS)
         self.node.create_subscription(typ, topic, lambda m: self.got[topic].__setitem__(key(m), m), qos)
 
     def publish(self, topic, typ, msg):
         if topic not in self.pubs:
-            qos = ros_io.LOCKSTEP_QOS if topic != '/clock' else 10
+            qos = ros_io.LOCKSTEP_QOS if topic != '/clock' else ros_io.CLOCK_QOS
             self.pubs[topic] = self.node.create_publisher(typ, topic, qos)
         self.pubs[topic].publish(msg)
 
@@ -199,7 +208,7 @@ def test_plant_node_waits_for_the_control_stamped_for_each_fast_tick(ros, settin
 
 
 def test_four_nodes_in_lockstep_equal_the_batch_simulator(settings_for):
-    res, m, s = run_graph('heading_step', 'default', domain_id=DOMAIN)
+    res, m, s = run_graph('heading_step', 'default', domain_id=fresh_domain())
     b, mb = run_batch(s)
     assert np.abs(res.x_final - b.x_final[:12]).max() < 1e-9
     assert np.abs(res.x - b.x[:, :12]).max() < 1e-9
@@ -210,7 +219,7 @@ def test_four_nodes_in_lockstep_equal_the_batch_simulator(settings_for):
 
 
 def test_paper_preset_through_the_graph_too(settings_for):
-    res, m, s = run_graph('heading_step', 'paper', domain_id=DOMAIN, duration_s=8.0)
+    res, m, s = run_graph('heading_step', 'paper', domain_id=fresh_domain(), duration_s=8.0)
     b = simulate(s, 8.0)
     assert np.abs(res.x_final - b.x_final[:12]).max() < 1e-9
 
@@ -297,7 +306,7 @@ def test_bad_parameters_are_rejected_with_a_reason(ros):
 
 def test_missing_parameter_file_is_a_clear_error(cdir):
     ctx = rclpy.Context()
-    rclpy.init(context=ctx, args=['--ros-args', '-p', 'lockstep:=true'], domain_id=DOMAIN)
+    rclpy.init(context=ctx, args=['--ros-args', '-p', 'lockstep:=true'], domain_id=fresh_domain())
     try:
         with pytest.raises(Exception, match="parameter 'rates.traj_hz' is not set"):
             FastNode(context=ctx)
@@ -325,8 +334,8 @@ def test_non_finite_state_is_rejected_without_a_crash(ros, settings_for):
 
 
 def test_four_processes_give_the_in_process_result():
-    a, ma, _ = run_graph('heading_step', 'default', domain_id=DOMAIN, duration_s=8.0)
-    b, mb, _ = run_graph('heading_step', 'default', domain_id=DOMAIN, duration_s=8.0, processes=True)
+    a, ma, _ = run_graph('heading_step', 'default', domain_id=fresh_domain(), duration_s=8.0)
+    b, mb, _ = run_graph('heading_step', 'default', domain_id=fresh_domain(), duration_s=8.0, processes=True)
     assert np.abs(a.x_final - b.x_final).max() < 1e-9
     assert ma['pos_err_max_m'] == pytest.approx(mb['pos_err_max_m'], abs=1e-9)
 
@@ -374,7 +383,7 @@ def test_colcon_build_installs_each_executable_under_lib_pkg(tmp_path):
                      ('heli_bringup', 'heli')]:
         assert (inst / pkg / 'lib' / pkg / exe).is_file(), (pkg, exe)
     assert (inst / 'heli_bringup' / 'share' / 'heli_bringup' / 'config' / 'heli.yaml').is_file()
-    env = dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN), AMENT_PREFIX_PATH=os.pathsep.join(
+    env = dict(os.environ, ROS_DOMAIN_ID=str(fresh_domain()), AMENT_PREFIX_PATH=os.pathsep.join(
         str(inst / p) for p in ('heli_plant', 'heli_traj', 'heli_slow_ctrl', 'heli_fast_ctrl', 'heli_bringup')),
         PYTHONPATH=os.pathsep.join(str(p) for p in inst.glob('*/lib/python3*/site-packages')))
     env.pop('HELI_CONFIG_DIR', None)

@@ -96,10 +96,16 @@ class _Monitor:
         r = settings.rates
         n = (round(settings.scenario.duration_s * 1e9) // r.plant_ns)
         t_ns = np.arange(n) * r.plant_ns
-        missing = [t for t in list(t_ns) + [n * r.plant_ns] if t not in self.states]
-        if missing:
-            raise RuntimeError(f'the monitor missed {len(missing)} states (first at '
-                               f'{missing[0] * 1e-9:.3f} s)')
+        for what, have, period in (('states', self.states, r.plant_ns),
+                                   ('actuator samples', self.acts, r.plant_ns),
+                                   ('attitude commands', self.cmds, r.slow_ns),
+                                   ('controls', self.controls, r.fast_ns)):
+            expect = range(period if have is self.acts else 0, n * r.plant_ns + (1 if have is self.states
+                           or have is self.acts else 0), period)
+            missing = [t for t in expect if t not in have]
+            if missing:
+                raise RuntimeError(f'the monitor missed {len(missing)} {what} (first at '
+                                   f'{missing[0] * 1e-9:.3f} s): the metrics would be wrong')
         cmd_t = np.array(sorted(self.cmds))
         ctl_t = np.array(sorted(self.controls))
         att, ucmd, sat = [], [], []
@@ -196,13 +202,24 @@ def _run_in_process(settings, args, domain_id, executor_kind, timeout_s) -> Grap
         rclpy.try_shutdown(context=ctx)
 
 
-def _run_processes(settings, args, domain_id, timeout_s) -> GraphResult:
+def _tail(path: Path, lines: int = 15) -> str:
+    try:
+        return '\n'.join(path.read_text(errors='replace').splitlines()[-lines:])
+    except OSError:
+        return ''
+
+
+def _run_processes(settings, args, domain_id, timeout_s, log_dir: Path | None = None) -> GraphResult:
+    import tempfile
+
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                PYTHONUNBUFFERED='1')
     bindir = Path(sys.executable).parent
-    procs = []
+    log_dir = Path(tempfile.mkdtemp(prefix='heli-graph-')) if log_dir is None else log_dir
+    log_dir.mkdir(parents=True, exist_ok=True)
+    procs, logs = [], []
     ctx = _init(domain_id, args)
     monitor = None
     ex = None
@@ -213,8 +230,9 @@ def _run_processes(settings, args, domain_id, timeout_s) -> GraphResult:
         plant_args = list(args) + ['-p', 'heli_plant:wait_subscribers:=3']
         for pkg, exe in NODE_EXECUTABLES:
             cmd = [str(bindir / exe)] + (plant_args if pkg == 'heli_plant' else args)
-            procs.append(subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE,
-                                          stderr=subprocess.STDOUT, text=True))
+            logs.append(log_dir / f'{pkg}.log')
+            with open(logs[-1], 'w') as log:  # a file, never an undrained pipe
+                procs.append(subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT))
         plant = procs[-1]
         end = (round(settings.scenario.duration_s * 1e9) // settings.rates.plant_ns) * settings.rates.plant_ns
         wall0 = time.perf_counter()
@@ -223,11 +241,16 @@ def _run_processes(settings, args, domain_id, timeout_s) -> GraphResult:
         def done():
             if first[0] is None and monitor.states:
                 first[0] = time.perf_counter()
-            if plant.poll() is not None and not monitor.complete(end):
-                out = plant.stdout.read()
-                raise RuntimeError(f'the plant process exited early ({plant.returncode}):\n{out}')
+            for p, log in zip(procs, logs):
+                if p.poll() is not None and not monitor.complete(end):
+                    raise RuntimeError(f'{log.stem} exited early ({p.returncode}); its log '
+                                       f'{log}:\n{_tail(log)}')
             return monitor.complete(end)
-        _spin_until(ex, done, timeout_s, 'the graph (processes)')
+        try:
+            _spin_until(ex, done, timeout_s, 'the graph (processes)')
+        except TimeoutError as exc:
+            raise TimeoutError(f'{exc}; node logs in {log_dir}:\n' + '\n'.join(
+                f'--- {log.stem}\n{_tail(log, 5)}' for log in logs)) from None
         wall = time.perf_counter() - (first[0] or wall0)
         return monitor.result(settings, wall)
     finally:

@@ -12,8 +12,7 @@ import math
 import numpy as np
 
 from heli_plant import ros_io
-from heli_plant.config import ConfigError
-from heli_plant.loop_node import LoopNode, resolve_config_path, spin_node
+from heli_plant.loop_node import ControllerNode, resolve_config_path, spin_node
 from heli_plant.vehicle import load_vehicle
 
 from .law import FastGains, fast_control
@@ -29,70 +28,28 @@ def make_gains(values: dict) -> FastGains:
     return FastGains(kp, kd)
 
 
-class FastNode(LoopNode):
+class FastNode(ControllerNode):
     def __init__(self, **kwargs):
-        super().__init__('heli_fast_ctrl', SPECS, **kwargs)
-        self.gains = make_gains(self.params)
+        super().__init__('heli_fast_ctrl', SPECS, 'rates.fast_hz', 'rates.slow_hz',
+                         (ros_io.ATTITUDE_CMD_TOPIC, ros_io.JointState, 'attitude command'),
+                         **kwargs)
         self.mapping = load_vehicle(resolve_config_path(
             self.params['mapping_vehicle_file'] or self.params['vehicle_file']))
-        self.add_post_set_parameters_callback(self._apply)
-        self.period = self.period_ns('rates.fast_hz')
-        self.slow_period = self.period_ns('rates.slow_hz')
         self.pub = self.create_publisher(ros_io.JointState, ros_io.CONTROLS_TOPIC,
                                          ros_io.LOCKSTEP_QOS)
-        self.create_subscription(ros_io.Odometry, ros_io.STATE_TOPIC, self.on_state,
-                                 ros_io.LOCKSTEP_QOS)
-        self.create_subscription(ros_io.JointState, ros_io.ATTITUDE_CMD_TOPIC, self.on_cmd,
-                                 ros_io.LOCKSTEP_QOS)
-        self.cmds = ros_io.StampBuffer(keep=50)
-        self.pending: dict[int, np.ndarray] = {}
-        self.last_state = None
-        self.hold = None
-        if self.lockstep:
-            self.grace_timer(self.process)
-        else:
-            self.create_timer(self.period * 1e-9, self.on_timer)
 
     def validate(self, values):
         make_gains(values)
 
-    def _apply(self, params):
-        self.params = ros_io.current_values(self, [s[0] for s in self._specs])
+    def rebuild(self):
         self.gains = make_gains(self.params)
 
-    def on_state(self, msg):
-        t, x = ros_io.msg_to_state(msg)
-        if not np.all(np.isfinite(x)):
-            self.report(t, ros_io.ERROR, 'non-finite state received: ignored')
-            return
-        self.last_state = (t, x)
-        if self.lockstep and t % self.period == 0:
-            self.pending[t] = x
-            self.process()
-
-    def on_cmd(self, msg):
+    def parse_upstream(self, msg):
         t, vals = ros_io.named_values(msg, ros_io.ATTITUDE_CMD_NAMES)
-        if not all(math.isfinite(v) for v in vals):
-            self.report(t, ros_io.ERROR, 'non-finite attitude command received: ignored')
-            return
-        self.cmds.put(t, vals)
-        if self.lockstep:
-            self.process()
+        return t, vals, all(math.isfinite(v) for v in vals)
 
-    def process(self):
-        while self.pending:
-            t = min(self.pending)
-            c = self.cmds.get(ros_io.last_tick(t, self.slow_period))
-            if not self.input_ready('attitude_cmd', c is not None):
-                return
-            self.tick(t, self.pending.pop(t))
-
-    def on_timer(self):
-        if self.last_state is not None:
-            self.tick(self.get_clock().now().nanoseconds, self.last_state[1], realtime=True)
-
-    def tick(self, t: int, x: np.ndarray, realtime: bool = False):
-        c_stamp, c = self.cmds.latest(None if realtime else t)
+    def tick(self, t: int, x: np.ndarray, realtime: bool):
+        c_stamp, c = self.inputs.latest(None if realtime else t)
         fresh = c is not None and t - c_stamp <= self.params['input_timeout_s'] * 1e9
         if fresh:
             self.hold = None

@@ -129,9 +129,10 @@ class LoopNode(Node):
             return
         self._last_diag = (level, message, t_ns)
         self.diag_pub.publish(ros_io.diagnostics(t_ns, self.get_name(), level, message, values))
-        if level != last_level and level != ros_io.OK:
-            log = self.get_logger().error if level == ros_io.ERROR else self.get_logger().warning
-            log(message)
+        if level != last_level and level == ros_io.ERROR:
+            self.get_logger().error(message)  # (rclpy fixes one severity per call site)
+        elif level != last_level and level == ros_io.WARN:
+            self.get_logger().warning(message)
 
 
 def spin_node(node_factory, args=None, node_name='', with_preset=False) -> None:
@@ -160,3 +161,90 @@ def spin_node(node_factory, args=None, node_name='', with_preset=False) -> None:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+
+
+class ControllerNode(LoopNode):
+    """A loop that ticks on the plant state and one upstream input (the slow loop on the
+    path, the fast loop on the attitude command).
+
+    Subclasses give ``parse_upstream(msg) -> (stamp_ns, value, finite)``,
+    ``tick(t_ns, x, realtime)`` and ``rebuild()`` (gains etc. from ``self.params``)."""
+
+    def __init__(self, name: str, specs: list, rate_key: str, upstream_rate_key: str,
+                 upstream: tuple[str, type, str], **kwargs):
+        super().__init__(name, specs, **kwargs)
+        self.rebuild()
+        self.add_post_set_parameters_callback(self._apply)
+        self.period = self.period_ns(rate_key)
+        self.upstream_period = self.period_ns(upstream_rate_key)
+        topic, typ, self.upstream_name = upstream
+        self.inputs = ros_io.StampBuffer(keep=50)
+        self.pending: dict[int, object] = {}
+        self.last_state = None
+        self.first_state_ns = None
+        self.hold = None
+        self.create_subscription(ros_io.Odometry, ros_io.STATE_TOPIC, self.on_state,
+                                 ros_io.LOCKSTEP_QOS)
+        self.create_subscription(typ, topic, self.on_upstream, ros_io.LOCKSTEP_QOS)
+        if self.lockstep:
+            self.grace_timer(self.process)
+        else:
+            self.create_timer(self.period * 1e-9, self.on_timer)
+
+    def rebuild(self) -> None:
+        raise NotImplementedError
+
+    def _apply(self, params) -> None:
+        self.params = ros_io.current_values(self, [s[0] for s in self._specs])
+        self.rebuild()
+
+    def on_state(self, msg) -> None:
+        import numpy as np
+        t, x = ros_io.msg_to_state(msg)
+        if not np.all(np.isfinite(x)):
+            self.report(t, ros_io.ERROR, 'non-finite state received: ignored')
+            return
+        self.last_state = (t, x)
+        if self.lockstep and t % self.period == 0:
+            if t in self.pending and not np.array_equal(self.pending[t], x):
+                self.report(t, ros_io.ERROR, f'two different states stamped {t * 1e-9:.3f} s: '
+                            'another publisher on the topic? kept the first', every_ns=0)
+                return
+            self.pending[t] = x
+            self.process()
+
+    def on_upstream(self, msg) -> None:
+        t, value, finite = self.parse_upstream(msg)
+        if not finite:
+            self.report(t, ros_io.ERROR, f'non-finite {self.upstream_name} received: ignored')
+            return
+        if not self.inputs.put(t, value):
+            self.report(t, ros_io.ERROR, f'two different {self.upstream_name} messages stamped '
+                        f'{t * 1e-9:.3f} s: another publisher on the topic? kept the first', every_ns=0)
+        if self.lockstep:
+            self.process()
+
+    def process(self) -> None:
+        """Run the pending ticks, in order, whose upstream input (stamped at the last
+        upstream tick) is there or stale."""
+        while self.pending:
+            t = min(self.pending)
+            have = self.inputs.get(ros_io.last_tick(t, self.upstream_period)) is not None
+            if not self.input_ready(self.upstream_name, have):
+                return
+            self.tick(t, self.pending.pop(t), False)
+
+    def on_timer(self) -> None:
+        """Real time: tick on the latest values. Until the upstream input has arrived once,
+        wait for it up to input_timeout_s after the first state (start-up order), then
+        tick anyway (the safe behaviour)."""
+        if self.last_state is None:
+            return
+        now = self.get_clock().now().nanoseconds
+        if self.first_state_ns is None:
+            self.first_state_ns = now
+        if self.inputs.latest()[0] is None and \
+                now - self.first_state_ns < self.params['input_timeout_s'] * 1e9:
+            self.report(now, ros_io.WARN, f'waiting for the first {self.upstream_name}')
+            return
+        self.tick(now, self.last_state[1], True)

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import math
 
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from . import ros_io
@@ -23,6 +22,8 @@ from .loop_node import LoopNode, resolve_config_path, spin_node
 from .model import NonFiniteStateError, plant_step
 from .state import CONTROL_NAMES
 from .vehicle import load_vehicle
+
+MAX_CATCH_UP = 20  # real time: plant steps per timer call before skipping ahead
 
 SPECS = [
     ('vehicle_file', 'string', 'vehicle file of the simulated plant [path]', None),
@@ -55,8 +56,7 @@ class PlantNode(LoopNode):
         self.controls = ros_io.StampBuffer(keep=50)
         self.state_pub = self.create_publisher(ros_io.Odometry, ros_io.STATE_TOPIC, ros_io.LOCKSTEP_QOS)
         self.act_pub = self.create_publisher(ros_io.JointState, '/heli/actuators', ros_io.LOCKSTEP_QOS)
-        self.clock_pub = self.create_publisher(
-            ClockMsg, '/clock', QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+        self.clock_pub = self.create_publisher(ClockMsg, '/clock', ros_io.CLOCK_QOS)
         self.create_subscription(ros_io.JointState, ros_io.CONTROLS_TOPIC, self.on_controls,
                                  ros_io.LOCKSTEP_QOS)
         if self.lockstep:
@@ -78,7 +78,9 @@ class PlantNode(LoopNode):
         if not all(math.isfinite(v) for v in u):
             self.report(self.t, ros_io.ERROR, 'non-finite control command received: ignored')
             return
-        self.controls.put(t, u)
+        if not self.controls.put(t, u):
+            self.report(self.t, ros_io.ERROR, f'two different controls stamped {t * 1e-9:.3f} s: '
+                        'another publisher on the topic? kept the first', every_ns=0)
         if self.lockstep:
             self.advance()
         else:
@@ -129,6 +131,7 @@ class PlantNode(LoopNode):
         self.t += self.dt_ns
         sat = tuple(a or b for a, b in zip(act.travel, act.rate))
         self.publish_state(sat)
+
         if any(sat):
             names = [n for n, s in zip(CONTROL_NAMES, sat) if s]
             self.report(self.t, ros_io.WARN, 'saturated: ' + ', '.join(names))
@@ -139,14 +142,23 @@ class PlantNode(LoopNode):
         return True
 
     def on_timer(self):
-        if not self.started:  # real time: the samples are stamped with the wall clock
+        """Real time: integrate up to the wall clock (the samples are stamped with it), at
+        most MAX_CATCH_UP steps per call; further behind, skip ahead and say so."""
+        now = (self.get_clock().now().nanoseconds // self.dt_ns) * self.dt_ns
+        if not self.started:
             self.started = True
-            self.t = (self.get_clock().now().nanoseconds // self.dt_ns) * self.dt_ns
+            self.t = now
             self.t_end = self.t + self.t_end
+            self.publish_state()
+            return
+        if now - self.t > MAX_CATCH_UP * self.dt_ns:
+            self.report(now, ros_io.WARN, f'fell {(now - self.t) * 1e-9:.3f} s behind real '
+                        'time: skipped ahead (the state is held over the gap)', every_ns=0)
+            self.t = now - self.dt_ns
+        while self.t < min(now, self.t_end) and not self.failed:
+            self.step()
         if self.t >= self.t_end:
             self.finished = True
-        elif not self.failed:
-            self.step()
 
 
 def main(args=None):

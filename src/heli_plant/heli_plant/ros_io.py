@@ -54,10 +54,18 @@ CONTROLS_NAMES = ('lateral_cyclic', 'longitudinal_cyclic', 'pedal', 'collective'
 _CONTROLS_TO_CORE = (0, 1, 3, 2)
 
 #: Reliable and transient-local: lockstep must not lose a sample, and a node that
-#: matches late still gets the samples it needs.
-LOCKSTEP_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=200,
+#: matches late still gets the samples it needs. The deep history (50 s of states) lets a
+#: reader outside the loop (a monitor, a recorder in another process) fall that far behind
+#: without losing anything; memory stays bounded by it.
+LOCKSTEP_DEPTH = 10000
+LOCKSTEP_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=LOCKSTEP_DEPTH,
                           reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: /clock: the latest time survives for a late subscriber (a lost first tick would stall
+#: the lockstep); compatible with rclpy's best-effort, volatile time-source subscription.
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
 DIAGNOSTICS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50,
                              reliability=ReliabilityPolicy.RELIABLE)
 
@@ -208,6 +216,12 @@ def msg_to_controls(m: JointState) -> tuple[int, tuple[float, float, float, floa
 
 
 # -- a stamp-keyed input buffer ---------------------------------------------------------
+def _same(a, b) -> bool:
+    if hasattr(a, 'p') and hasattr(b, 'p'):  # horizons
+        return all(np.array_equal(getattr(a, f), getattr(b, f)) for f in ('times', 'p', 'v', 'a', 'psi'))
+    return np.array_equal(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+
+
 class StampBuffer:
     """Inputs keyed by stamp [ns]: exact look-up, latest at or before a time, pruning."""
 
@@ -215,7 +229,12 @@ class StampBuffer:
         self._d: dict[int, object] = {}
         self._keep = keep
 
-    def put(self, t_ns: int, value) -> None:
+    def put(self, t_ns: int, value) -> bool:
+        """Store an input; False (and the first value kept) if a different one with the same
+        stamp is already there: two publishers on one topic, which lockstep cannot allow."""
+        if t_ns in self._d:
+            old = self._d[t_ns]
+            return old is value or _same(old, value)
         self._d[t_ns] = value
         if len(self._d) > self._keep:
             for k in sorted(self._d)[: len(self._d) - self._keep]:

@@ -13,7 +13,7 @@ import numpy as np
 
 from heli_plant import ros_io
 from heli_plant.config import ConfigError
-from heli_plant.loop_node import LoopNode, resolve_config_path, spin_node
+from heli_plant.loop_node import ControllerNode, resolve_config_path, spin_node
 from heli_plant.vehicle import load_vehicle
 from heli_traj.smoother import Horizon
 
@@ -43,73 +43,29 @@ def mapping_file(values: dict) -> str:
     return resolve_config_path(values['mapping_vehicle_file'] or values['vehicle_file'])
 
 
-class SlowNode(LoopNode):
+class SlowNode(ControllerNode):
     def __init__(self, **kwargs):
-        super().__init__('heli_slow_ctrl', SPECS, **kwargs)
-        self.gains = make_gains(self.params)
+        super().__init__('heli_slow_ctrl', SPECS, 'rates.slow_hz', 'rates.traj_hz',
+                         (ros_io.PATH_TOPIC, ros_io.MultiDOFJointTrajectory, 'path'), **kwargs)
         self.mapping = load_vehicle(mapping_file(self.params))
-        self.add_post_set_parameters_callback(self._apply)
-        self.period = self.period_ns('rates.slow_hz')
-        self.traj_period = self.period_ns('rates.traj_hz')
         self.pub = self.create_publisher(ros_io.JointState, ros_io.ATTITUDE_CMD_TOPIC,
                                          ros_io.LOCKSTEP_QOS)
-        self.create_subscription(ros_io.Odometry, ros_io.STATE_TOPIC, self.on_state,
-                                 ros_io.LOCKSTEP_QOS)
-        self.create_subscription(ros_io.MultiDOFJointTrajectory, ros_io.PATH_TOPIC,
-                                 self.on_path, ros_io.LOCKSTEP_QOS)
-        self.paths = ros_io.StampBuffer(keep=50)
-        self.pending: dict[int, np.ndarray] = {}
-        self.last_state = None
-        self.hold = None
-        if self.lockstep:
-            self.grace_timer(self.process)
-        else:
-            self.create_timer(self.period * 1e-9, self.on_timer)
 
     def validate(self, values):
         if values['blend_speed_high_mps'] <= values['blend_speed_low_mps']:
             raise ConfigError('blend_speed_high_mps: must be above blend_speed_low_mps')
         make_gains(values)
 
-    def _apply(self, params):
-        self.params = ros_io.current_values(self, [s[0] for s in self._specs])
+    def rebuild(self):
         self.gains = make_gains(self.params)
 
-    def on_state(self, msg):
-        t, x = ros_io.msg_to_state(msg)
-        if not np.all(np.isfinite(x)):
-            self.report(t, ros_io.ERROR, 'non-finite state received: ignored')
-            return
-        self.last_state = (t, x)
-        if self.lockstep and t % self.period == 0:
-            self.pending[t] = x
-            self.process()
-
-    def on_path(self, msg):
+    def parse_upstream(self, msg):
         t0, times, p, v, a, psi = ros_io.msg_to_horizon_arrays(msg)
-        if not all(np.all(np.isfinite(z)) for z in (p, v, a, psi)):
-            self.report(t0, ros_io.ERROR, 'non-finite path received: ignored')
-            return
-        self.paths.put(t0, Horizon(times, p, v, a, psi))
-        if self.lockstep:
-            self.process()
+        finite = all(np.all(np.isfinite(z)) for z in (p, v, a, psi))
+        return t0, Horizon(times, p, v, a, psi), finite
 
-    def process(self):
-        while self.pending:
-            t = min(self.pending)
-            h = self.paths.get(ros_io.last_tick(t, self.traj_period))
-            if not self.input_ready('path', h is not None):
-                return
-            self.tick(t, self.pending.pop(t))
-
-    def on_timer(self):
-        if self.last_state is None:
-            return
-        t_now = self.get_clock().now().nanoseconds
-        self.tick(t_now, self.last_state[1], stamp_now=t_now)
-
-    def tick(self, t: int, x: np.ndarray, stamp_now: int | None = None):
-        h_stamp, h = self.paths.latest(t if stamp_now is None else None)
+    def tick(self, t: int, x: np.ndarray, realtime: bool):
+        h_stamp, h = self.inputs.latest(None if realtime else t)
         timeout_ns = self.params['input_timeout_s'] * 1e9
         usable = h is not None and t - h_stamp <= timeout_ns and t * 1e-9 <= h.times[-1] + 1e-12
         if usable and t * 1e-9 >= h.times[0] - 1e-12:

@@ -1,11 +1,11 @@
 """Trajectory node: publishes horizons of the commanded path on /heli/path.
 
 Lockstep: one horizon per trajectory tick of sim time (from /clock, catching up on
-every tick up to the clock, since /clock may be coalesced). Real time: a wall timer.
+every tick up to the clock, since /clock may be coalesced); the path starts at sim time
+0. Real time: a wall timer, and the path starts at the node's first tick.
 """
 from __future__ import annotations
 
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from heli_plant import ros_io
@@ -33,11 +33,12 @@ class TrajNode(LoopNode):
         self.pub = self.create_publisher(ros_io.MultiDOFJointTrajectory, ros_io.PATH_TOPIC,
                                          ros_io.LOCKSTEP_QOS)
         self.next_tick = 0
+        self.origin_ns = 0 if self.lockstep else None
         if self.lockstep:
-            qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-            self.create_subscription(ClockMsg, '/clock', self.on_clock, qos)
+            self.create_subscription(ClockMsg, '/clock', self.on_clock, ros_io.CLOCK_QOS)
         else:
             self.create_timer(self.period * 1e-9, self.on_timer)
+            self.on_timer()  # the first horizon at once: the slow loop waits for it
 
     def validate(self, values):
         if values['horizon_points'] < 2:
@@ -48,7 +49,11 @@ class TrajNode(LoopNode):
                               'trajectory period')
 
     def publish_at(self, t_ns: int) -> None:
-        h = make_horizon(self.path, t_ns * 1e-9, self.n, self.step_ns * 1e-9)
+        """Publish the horizon stamped t_ns; the path's own time is t_ns minus the origin
+        (sim time 0 in lockstep, the first tick in real time)."""
+        if self.origin_ns is None:
+            self.origin_ns = t_ns
+        h = make_horizon(self.path, (t_ns - self.origin_ns) * 1e-9, self.n, self.step_ns * 1e-9)
         self.pub.publish(ros_io.horizon_to_msg(t_ns, self.step_ns, h.p, h.v, h.a, h.psi))
         self.report(t_ns, ros_io.OK, f'path {self.scenario.name}: horizon published',
                     {'stamp_s': t_ns * 1e-9})
