@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 from heli_plant.rotations import (L_BI, body_rates, euler_accels, euler_from_L_BI, euler_rates,

@@ -233,7 +233,6 @@ def _run_processes(settings, args, domain_id, timeout_s, log_dir: Path | None = 
             logs.append(log_dir / f'{pkg}.log')
             with open(logs[-1], 'w') as log:  # a file, never an undrained pipe
                 procs.append(subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT))
-        plant = procs[-1]
         end = (round(settings.scenario.duration_s * 1e9) // settings.rates.plant_ns) * settings.rates.plant_ns
         wall0 = time.perf_counter()
         first = [None]

@@ -41,7 +41,7 @@ def resolve_config_path(name: str) -> str:
     return str(p if p.is_absolute() else config_dir() / p)
 
 
-def default_ros_args(args: list[str] | None, node_name: str, with_preset: bool) -> list[str]:
+def default_ros_args(args: list[str] | None, with_preset: bool) -> list[str]:
     """Command-line arguments for a node started by hand: when no --params-file is given,
     the project's config/heli.yaml (and the default preset for controllers) are used,
     and the node says so in its log."""
@@ -62,12 +62,16 @@ def default_ros_args(args: list[str] | None, node_name: str, with_preset: bool) 
 class LoopNode(Node):
     """A graph node with the shared parameters and the lockstep bookkeeping."""
 
+    #: The node that publishes /clock keeps its own time; every other one runs on
+    #: use_sim_time in lockstep.
+    owns_clock = False
+
     def __init__(self, name: str, specs: list, **kwargs):
         super().__init__(name, **kwargs)
         self._specs = SHARED_SPECS + specs
         self.params = ros_io.declare(self, self._specs, self._validate, READ_ONLY)
         self.lockstep = bool(self.params['lockstep'])
-        if self.lockstep and not self.get_parameter('use_sim_time').value and name != 'heli_plant':
+        if self.lockstep and not self.owns_clock and not self.get_parameter('use_sim_time').value:
             self.set_parameters([Parameter('use_sim_time', Parameter.Type.BOOL, True)])
         self.diag_pub = self.create_publisher(ros_io.DiagnosticArray, ros_io.DIAGNOSTICS_TOPIC,
                                               ros_io.DIAGNOSTICS_QOS)
@@ -79,9 +83,8 @@ class LoopNode(Node):
     # -- parameters ------------------------------------------------------------------
     def _validate(self, values: dict) -> None:
         for name, typ, _, _ in self._specs:
-            if name not in values and not name.startswith('gains.'):
+            if name not in values and not name.startswith('gains.'):  # gains: per mode
                 ros_io.require(values, name)
-        for name, typ, _, rng in self._specs:
             v = values.get(name)
             if typ == 'double' and v is not None and not math.isfinite(v):
                 raise ConfigError(f'{name}: must be finite, got {v}')
@@ -142,7 +145,7 @@ def spin_node(node_factory, args=None, node_name='', with_preset=False) -> None:
 
     import rclpy
     from rclpy.executors import ExternalShutdownException
-    full = default_ros_args(args, node_name, with_preset)
+    full = default_ros_args(args, with_preset)
     rclpy.init(args=full)
     node = None
     try:
@@ -156,7 +159,7 @@ def spin_node(node_factory, args=None, node_name='', with_preset=False) -> None:
         pass
     except ConfigError as exc:
         print(f'{node_name}: configuration error: {exc}')
-        raise SystemExit(2)
+        raise SystemExit(2) from None
     finally:
         if node is not None:
             node.destroy_node()

@@ -36,6 +36,8 @@ SPECS = [
 
 
 class PlantNode(LoopNode):
+    owns_clock = True
+
     def __init__(self, **kwargs):
         super().__init__('heli_plant', SPECS, **kwargs)
         from heli_traj.scenario import load_scenario, scenario_path

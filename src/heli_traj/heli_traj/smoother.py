@@ -11,7 +11,6 @@ A single waypoint is a hover hold at that point with the given heading.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Sequence
 
