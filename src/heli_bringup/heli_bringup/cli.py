@@ -3,6 +3,7 @@
     heli sim SCENARIO [--preset paper|default|FILE] [--vehicle FILE] [--mapping-vehicle FILE]
              [--out DIR] [--json]
     heli fly SCENARIO [same options] [--processes] [--executor events|single]
+    heli eval linearize|slalom|separation|migration|all [--preset P] [--out DIR] [--json]
     heli bench [--graph] [--json]
 
 SCENARIO is a name in config/scenarios/ (hover, level, level_200kt, heading_step,
@@ -63,6 +64,15 @@ def cmd_fly(args) -> int:
     return 0
 
 
+def cmd_eval(args) -> int:
+    from .evaluation import run_eval
+    results = run_eval(args.study, args.preset, args.out)
+    print(f'study {args.study} ({args.preset} preset) written to {args.out}')
+    if args.json:
+        print(json.dumps(results, default=float))
+    return 0
+
+
 def cmd_bench(args) -> int:
     from .bench import benchmark, graph_benchmark
     numbers = graph_benchmark() if args.graph else benchmark()
@@ -86,6 +96,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument('--executor', choices=('events', 'single'), default='events',
                    help='executor of the one-process graph (default: events)')
     p.set_defaults(func=cmd_fly)
+    p = sub.add_parser('eval', help="reproduce the paper's studies")
+    p.add_argument('study', choices=('linearize', 'slalom', 'separation', 'migration', 'all'))
+    p.add_argument('--preset', default='paper', help='gain preset (default: paper)')
+    p.add_argument('--out', type=Path, default=Path('runs/eval'), help='output directory')
+    p.add_argument('--json', action='store_true', help='print the numbers as JSON on the last line')
+    p.set_defaults(func=cmd_eval)
     p = sub.add_parser('bench', help='benchmark the numerical core (or, with --graph, the node graph)')
     p.add_argument('--graph', action='store_true',
                    help='the slalom through the batch simulator, the graph in one process and in four')

@@ -106,6 +106,10 @@ def derivatives(t: float, x: Sequence[float], u: Sequence[float], params: Vehicl
         c_thrust = col
         dc_dot = 0.0
     fx, fy, fz = specific_force(params, ub, vb, wb, c_thrust, speed, d)
+    kz = params.z_force_scale
+    if kz != 1.0:  # study: scale the total body Z force, gravity's component included
+        g_bz = params.g * l22
+        fz = kz * (fz + g_bz) - g_bz
     # Eq. 2: vdot = L_IB f + [0, 0, g]
     an = l00 * fx + l10 * fy + l20 * fz
     ae = l01 * fx + l11 * fy + l21 * fz
@@ -117,6 +121,7 @@ def derivatives(t: float, x: Sequence[float], u: Sequence[float], params: Vehicl
     psi_dot = (q * sf + r * cf) / ct
     # Eq. 28 (= Eq. 4 with Ixz = 0)
     p_dot, q_dot, r_dot = angular_accel(d, p, q, r, ub, vb, lat, lon, ped)
+    p_dot *= params.roll_moment_scale
     return [vn, ve, vd, an, ae, ad, phi_dot, theta_dot, psi_dot, p_dot, q_dot, r_dot, dc_dot]
 
 

@@ -50,6 +50,8 @@ class VehicleParams:
     u_max: tuple[float, ...]
     u_rate_max: tuple[float, ...]
     u_trim_ref: tuple[float, ...]
+    z_force_scale: float = 1.0
+    roll_moment_scale: float = 1.0
 
     def derivatives_at(self, speed_mps: float) -> list[float]:
         """All derivatives at an airspeed [m/s], linear interpolation, ends held."""
