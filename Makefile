@@ -19,6 +19,7 @@ $(STAMP): requirements.txt $(foreach p,$(PKGS),src/$(p)/setup.py src/$(p)/setup.
 setup: $(STAMP)
 
 run: $(STAMP)
+	rm -rf runs/slalom/bag
 	$(BIN)/heli fly slalom --out runs/slalom
 
 test: $(STAMP)

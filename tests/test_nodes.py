@@ -432,3 +432,14 @@ def test_real_time_graph_flies(ros, settings_for):
     _, x_last = ros_io.msg_to_state(states[max(states)])
     assert np.all(np.isfinite(x_last))
     assert abs(x_last[2] - (-30.0)) < 1.0 and abs(x_last[1]) < 1.0  # still on the slalom lead-in
+
+
+def test_stamp_buffer_accepts_new_and_repeated_samples_and_flags_conflicts():
+    b = ros_io.StampBuffer(keep=3)
+    assert b.put(10, [1.0, 2.0]) is True
+    assert b.put(10, [1.0, 2.0]) is True          # the same sample delivered twice
+    assert b.put(10, [1.0, 2.5]) is False         # another publisher: flagged, first kept
+    assert b.get(10) == [1.0, 2.0]
+    for t in (20, 30, 40):
+        assert b.put(t, [0.0]) is True
+    assert b.get(10) is None and b.latest() == (40, [0.0]) and b.latest(35) == (30, [0.0])

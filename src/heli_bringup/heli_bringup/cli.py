@@ -21,6 +21,8 @@ from pathlib import Path
 from heli_plant.config import ConfigError
 from heli_plant.model import NonFiniteStateError
 
+from .bag import BagError
+
 
 def _add_run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument('scenario', help='scenario name (config/scenarios/NAME.yaml) or file')
@@ -50,9 +52,15 @@ def cmd_sim(args) -> int:
 def cmd_fly(args) -> int:
     from .graph import run_graph
     from .runs import format_metrics, write_metrics
+    import signal
+
+    def on_term(signum, frame):  # SIGTERM like SIGINT: the bag is finished, not cut
+        raise KeyboardInterrupt
+    signal.signal(signal.SIGTERM, on_term)
+    bag_dir = args.out / 'bag' if args.out is not None else None
     res, metrics, settings = run_graph(args.scenario, args.preset, args.vehicle,
                                        args.mapping_vehicle, processes=args.processes,
-                                       executor=args.executor)
+                                       executor=args.executor, bag_dir=bag_dir)
     if args.out is not None:
         write_metrics(args.out, settings, metrics, graph='processes' if args.processes else 'one process')
     where = 'four processes' if args.processes else f'one process, {args.executor} executor'
@@ -116,9 +124,15 @@ def main(argv: list[str] | None = None) -> int:
     except NonFiniteStateError as exc:
         print(f'heli: simulation diverged: {exc}', file=sys.stderr)
         return 1
+    except BagError as exc:
+        print(f'heli: bag error: {exc}', file=sys.stderr)
+        return 2
     except (RuntimeError, TimeoutError) as exc:
         print(f'heli: the graph failed: {exc}', file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print('heli: interrupted (any bag being recorded was closed and is readable)', file=sys.stderr)
+        return 130
 
 
 if __name__ == '__main__':

@@ -41,6 +41,11 @@ class GraphResult:
     counts: dict
 
 
+def _type_name(typ) -> str:
+    """'pkg/msg/Type' of an rclpy message class."""
+    return f'{typ.__module__.split(".")[0]}/msg/{typ.__name__}'
+
+
 def ros_args(settings_files: list[str], scenario: str, vehicle: str | None,
              mapping: str | None) -> list[str]:
     args = ['--ros-args']
@@ -55,23 +60,51 @@ def ros_args(settings_files: list[str], scenario: str, vehicle: str | None,
 
 
 class _Monitor:
-    """A node that records the graph's topics (reliable, keep-all)."""
+    """A node that takes every topic of the graph as published (raw CDR, reliable,
+    keep-all), keeps what the metrics need and, given a BagWriter, records everything."""
 
-    def __init__(self, context):
+    def __init__(self, context, bag=None):
         from rclpy.node import Node
         from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+        from rclpy.serialization import deserialize_message
+        from rosgraph_msgs.msg import Clock as ClockMsg
 
         from heli_plant import ros_io
         self.ros_io = ros_io
+        self.deserialize = deserialize_message
+        self.bag = bag
         self.node = Node('heli_monitor', context=context)
         qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.states, self.cmds, self.acts, self.controls = {}, {}, {}, {}
-        n = self.node
-        n.create_subscription(ros_io.Odometry, ros_io.STATE_TOPIC, self._state, qos)
-        n.create_subscription(ros_io.JointState, ros_io.ATTITUDE_CMD_TOPIC, self._cmd, qos)
-        n.create_subscription(ros_io.JointState, '/heli/actuators', self._act, qos)
-        n.create_subscription(ros_io.JointState, ros_io.CONTROLS_TOPIC, self._ctl, qos)
+        self.clocks: set[int] = set()
+        topics = [
+            (ros_io.STATE_TOPIC, ros_io.Odometry, ros_io.LOCKSTEP_QOS, self._state),
+            (ros_io.PATH_TOPIC, ros_io.MultiDOFJointTrajectory, ros_io.LOCKSTEP_QOS, None),
+            (ros_io.ATTITUDE_CMD_TOPIC, ros_io.JointState, ros_io.LOCKSTEP_QOS, self._cmd),
+            (ros_io.CONTROLS_TOPIC, ros_io.JointState, ros_io.LOCKSTEP_QOS, self._ctl),
+            ('/heli/actuators', ros_io.JointState, ros_io.LOCKSTEP_QOS, self._act),
+            (ros_io.DIAGNOSTICS_TOPIC, ros_io.DiagnosticArray, ros_io.DIAGNOSTICS_QOS, None),
+            ('/clock', ClockMsg, ros_io.CLOCK_QOS, None),
+        ]
+        for topic, typ, offered, keep in topics:
+            if bag is not None:
+                bag.add_topic(topic, _type_name(typ), offered)
+            sub_qos = qos if offered.durability == DurabilityPolicy.TRANSIENT_LOCAL else \
+                QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
+            self.node.create_subscription(typ, topic, self._raw(topic, typ, keep), sub_qos, raw=True)
+
+    def _raw(self, topic, typ, keep):
+        def cb(data: bytes):
+            m = self.deserialize(data, typ)
+            t = self.ros_io.from_stamp(m.clock if topic == '/clock' else m.header.stamp)
+            if topic == '/clock':
+                self.clocks.add(t)
+            if self.bag is not None:
+                self.bag.write(topic, t, data)
+            if keep is not None:
+                keep(m)
+        return cb
 
     def _state(self, m):
         t, x = self.ros_io.msg_to_state(m)
@@ -89,8 +122,8 @@ class _Monitor:
         self.controls[t] = u
 
     def complete(self, end_ns: int) -> bool:
-        """The last state and actuator samples (stamped end_ns) have arrived."""
-        return end_ns in self.states and end_ns in self.acts
+        """The last state, actuator and clock samples (stamped end_ns) have arrived."""
+        return end_ns in self.states and end_ns in self.acts and end_ns in self.clocks
 
     def result(self, settings: Settings, wall: float) -> GraphResult:
         r = settings.rates
@@ -131,9 +164,11 @@ def _init(domain_id: int, args: list[str]):
 def run_graph(scenario: str, preset: str = 'default', vehicle: str | None = None,
               mapping: str | None = None, processes: bool = False, domain_id: int | None = None,
               executor: str = 'events', timeout_s: float = 600.0,
-              duration_s: float | None = None) -> tuple[GraphResult, dict, Settings]:
+              duration_s: float | None = None,
+              bag_dir: Path | None = None) -> tuple[GraphResult, dict, Settings]:
     """Fly a scenario through the node graph in lockstep for its duration (or duration_s
-    [s]); returns (result, metrics, settings)."""
+    [s]); returns (result, metrics, settings). With bag_dir, every topic is recorded
+    there as a rosbag2 (MCAP) bag, closed even when the flight is interrupted."""
     settings = load_settings(scenario, preset, vehicle, mapping)
     if duration_s is not None:
         settings = replace(settings, scenario=replace(settings.scenario, duration_s=float(duration_s)))
@@ -143,10 +178,16 @@ def run_graph(scenario: str, preset: str = 'default', vehicle: str | None = None
     args += ['-p', f'heli_plant:duration_s:={settings.scenario.duration_s}']
     if domain_id is None:
         domain_id = int(os.environ.get('ROS_DOMAIN_ID', '0'))
-    if processes:
-        res = _run_processes(settings, args, domain_id, timeout_s)
-    else:
-        res = _run_in_process(settings, args, domain_id, executor, timeout_s)
+    from .bag import BagWriter
+    bag = BagWriter(bag_dir) if bag_dir is not None else None
+    try:
+        if processes:
+            res = _run_processes(settings, args, domain_id, timeout_s, bag=bag)
+        else:
+            res = _run_in_process(settings, args, domain_id, executor, timeout_s, bag=bag)
+    finally:
+        if bag is not None:
+            bag.close()
     sc = settings.scenario
     metrics = compute_metrics(res.t, res.x, res.att_cmd, res.saturated, sc.path(),
                               sc.settle_time_s, res.t_final, res.wall_time_s)
@@ -161,7 +202,7 @@ def _spin_until(executor, done, timeout_s: float, what: str):
             raise TimeoutError(f'{what} did not finish within {timeout_s} s of wall time')
 
 
-def _run_in_process(settings, args, domain_id, executor_kind, timeout_s) -> GraphResult:
+def _run_in_process(settings, args, domain_id, executor_kind, timeout_s, bag=None) -> GraphResult:
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.experimental import EventsExecutor
@@ -174,7 +215,7 @@ def _run_in_process(settings, args, domain_id, executor_kind, timeout_s) -> Grap
     nodes = []
     ex = None
     try:
-        monitor = _Monitor(ctx)
+        monitor = _Monitor(ctx, bag)
         nodes.append(monitor.node)
         for cls in (TrajNode, SlowNode, FastNode):
             nodes.append(cls(context=ctx))
@@ -209,7 +250,8 @@ def _tail(path: Path, lines: int = 15) -> str:
         return ''
 
 
-def _run_processes(settings, args, domain_id, timeout_s, log_dir: Path | None = None) -> GraphResult:
+def _run_processes(settings, args, domain_id, timeout_s, log_dir: Path | None = None,
+                   bag=None) -> GraphResult:
     import tempfile
 
     import rclpy
@@ -224,7 +266,7 @@ def _run_processes(settings, args, domain_id, timeout_s, log_dir: Path | None = 
     monitor = None
     ex = None
     try:
-        monitor = _Monitor(ctx)
+        monitor = _Monitor(ctx, bag)
         ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(monitor.node)
         plant_args = list(args) + ['-p', 'heli_plant:wait_subscribers:=3']

@@ -61,9 +61,10 @@ LOCKSTEP_DEPTH = 10000
 LOCKSTEP_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=LOCKSTEP_DEPTH,
                           reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
-#: /clock: the latest time survives for a late subscriber (a lost first tick would stall
-#: the lockstep); compatible with rclpy's best-effort, volatile time-source subscription.
-CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+#: /clock: recent ticks survive for a late subscriber (a lost first tick would stall the
+#: lockstep) and for a recorder that lags a little; compatible with rclpy's best-effort,
+#: volatile time-source subscription.
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
 DIAGNOSTICS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50,
@@ -239,6 +240,7 @@ class StampBuffer:
         if len(self._d) > self._keep:
             for k in sorted(self._d)[: len(self._d) - self._keep]:
                 del self._d[k]
+        return True
 
     def get(self, t_ns: int):
         return self._d.get(t_ns)

@@ -1,0 +1,179 @@
+"""Writing rosbag2-compatible bags (Jazzy: metadata version 9, MCAP storage).
+
+A bag is a directory ``NAME/`` holding ``metadata.yaml`` and ``NAME_0.mcap``, as
+``ros2 bag record -s mcap`` writes it: MCAP profile ``ros2``; one schema per message type
+named ``pkg/msg/Type`` with encoding ``ros2msg`` and the full definition (the type's
+``.msg`` text, then each dependency after a line of 80 ``=`` and ``MSG: pkg/Type``);
+message encoding ``cdr``; channel metadata ``offered_qos_profiles`` (YAML) and
+``topic_type_hash`` (RIHS01, from the installed ``.json``); a metadata record
+``rosbag2`` whose ``serialized_metadata`` is the metadata.yaml text; log and publish
+times in integer nanoseconds of (sim) time.
+
+The message definitions are read from ``share/<pkg>/msg/`` of the installed interface
+packages (the ROS wheels ship them), found through ``$AMENT_PREFIX_PATH`` and the
+Python environment's prefix.
+"""
+from __future__ import annotations
+
+import json
+import os
+import sys
+from pathlib import Path
+
+import yaml
+from mcap.writer import CompressionType, Writer
+
+PRIMITIVES = {'bool', 'byte', 'char', 'float32', 'float64', 'int8', 'uint8', 'int16',
+              'uint16', 'int32', 'uint32', 'int64', 'uint64', 'string', 'wstring'}
+SEPARATOR = '=' * 80
+
+
+class BagError(RuntimeError):
+    """A bag cannot be written or read as asked."""
+
+
+def _share_dirs() -> list[Path]:
+    dirs = [Path(p) / 'share' for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
+    dirs.append(Path(sys.prefix) / 'share')
+    return dirs
+
+
+def _interface_file(pkg: str, name: str, ext: str) -> Path:
+    for d in _share_dirs():
+        f = d / pkg / 'msg' / f'{name}.{ext}'
+        if f.is_file():
+            return f
+    raise BagError(f'message definition {pkg}/msg/{name}.{ext} not found under '
+                   f'{", ".join(map(str, _share_dirs()))}')
+
+
+def _dependencies(pkg: str, text: str) -> list[str]:
+    """Complex field types of a .msg text, as 'pkg/Type', in order of appearance."""
+    deps = []
+    for line in text.splitlines():
+        line = line.split('#', 1)[0].strip()
+        if not line:
+            continue
+        parts = line.split(None, 1)
+        typ = parts[0]
+        if len(parts) > 1 and '=' in parts[1]:
+            continue  # a constant: always a primitive
+        base = typ.split('[', 1)[0].split('<=', 1)[0]
+        if base in PRIMITIVES:
+            continue
+        deps.append(base if '/' in base else f'{pkg}/{base}')
+    return deps
+
+
+def message_definition(type_name: str) -> str:
+    """The concatenated ros2msg definition of ``pkg/msg/Type``, as rosbag2 stores it."""
+    pkg, _, name = type_name.split('/')
+    text = _interface_file(pkg, name, 'msg').read_text()
+    out = [text.rstrip('\n')]
+    seen, todo = set(), _dependencies(pkg, text)
+    while todo:
+        dep = todo.pop(0)
+        if dep in seen:
+            continue
+        seen.add(dep)
+        dpkg, dname = dep.split('/')
+        dtext = _interface_file(dpkg, dname, 'msg').read_text()
+        out.append(f'{SEPARATOR}\nMSG: {dep}\n{dtext.rstrip(chr(10))}')
+        todo.extend(_dependencies(dpkg, dtext))
+    return '\n'.join(out) + '\n'
+
+
+def type_hash(type_name: str) -> str:
+    """The RIHS01 type hash of ``pkg/msg/Type`` from the installed .json."""
+    pkg, _, name = type_name.split('/')
+    data = json.loads(_interface_file(pkg, name, 'json').read_text())
+    for h in data['type_hashes']:
+        if h['type_name'] == type_name:
+            return h['hash_string']
+    raise BagError(f'no type hash for {type_name}')
+
+
+def qos_dict(qos) -> dict:
+    """An rclpy QoSProfile in rosbag2's metadata-v9 form."""
+    def dur(d):  # rclpy's 0 means "unset / infinite": rosbag2 writes INT64_MAX ns
+        ns = d.nanoseconds if d.nanoseconds > 0 else 9_223_372_036_854_775_807
+        return {'sec': ns // 1_000_000_000, 'nsec': ns % 1_000_000_000}
+    return {'history': qos.history.name.lower(), 'depth': int(qos.depth),
+            'reliability': qos.reliability.name.lower(), 'durability': qos.durability.name.lower(),
+            'deadline': dur(qos.deadline), 'lifespan': dur(qos.lifespan),
+            'liveliness': qos.liveliness.name.lower(),
+            'liveliness_lease_duration': dur(qos.liveliness_lease_duration),
+            'avoid_ros_namespace_conventions': bool(qos.avoid_ros_namespace_conventions)}
+
+
+class BagWriter:
+    """Stream messages into a new bag directory; ``close()`` finishes it.
+
+    Chunks of ``chunk_size`` bytes go to disk as they fill (memory stays bounded)."""
+
+    def __init__(self, bag_dir: str | os.PathLike, chunk_size: int = 1 << 20):
+        self.dir = Path(bag_dir)
+        if self.dir.exists() and any(self.dir.iterdir()):
+            raise BagError(f'{self.dir}: already exists and is not empty')
+        self.dir.mkdir(parents=True, exist_ok=True)
+        self.file_name = f'{self.dir.name}_0.mcap'
+        self._f = open(self.dir / self.file_name, 'wb')
+        self._w = Writer(self._f, chunk_size=chunk_size, compression=CompressionType.ZSTD)
+        self._w.start(profile='ros2', library='heli-fc rosbag2-compatible writer')
+        self._schemas: dict[str, int] = {}
+        self.topics: dict[str, dict] = {}
+        self.t_min = None
+        self.t_max = None
+        self.closed = False
+
+    def add_topic(self, topic: str, type_name: str, qos) -> None:
+        if topic in self.topics:
+            return
+        if type_name not in self._schemas:
+            self._schemas[type_name] = self._w.register_schema(
+                name=type_name, encoding='ros2msg', data=message_definition(type_name).encode())
+        qos_yaml = yaml.safe_dump([qos_dict(qos)], sort_keys=False)
+        h = type_hash(type_name)
+        cid = self._w.register_channel(topic=topic, message_encoding='cdr',
+                                       schema_id=self._schemas[type_name],
+                                       metadata={'offered_qos_profiles': qos_yaml,
+                                                 'topic_type_hash': h})
+        self.topics[topic] = {'id': cid, 'type': type_name, 'qos': qos_dict(qos), 'hash': h, 'count': 0}
+
+    def write(self, topic: str, t_ns: int, data: bytes) -> None:
+        """One serialized (CDR) message at time t_ns [ns]."""
+        ch = self.topics[topic]
+        self._w.add_message(channel_id=ch['id'], log_time=int(t_ns), publish_time=int(t_ns),
+                            data=data, sequence=ch['count'])
+        ch['count'] += 1
+        self.t_min = t_ns if self.t_min is None else min(self.t_min, t_ns)
+        self.t_max = t_ns if self.t_max is None else max(self.t_max, t_ns)
+
+    def metadata(self) -> dict:
+        start = self.t_min or 0
+        dur = (self.t_max or 0) - start
+        total = sum(c['count'] for c in self.topics.values())
+        return {'rosbag2_bagfile_information': {
+            'version': 9, 'storage_identifier': 'mcap',
+            'duration': {'nanoseconds': dur}, 'starting_time': {'nanoseconds_since_epoch': start},
+            'message_count': total,
+            'topics_with_message_count': [
+                {'topic_metadata': {'name': t, 'type': c['type'], 'serialization_format': 'cdr',
+                                    'offered_qos_profiles': [c['qos']],
+                                    'type_description_hash': c['hash']},
+                 'message_count': c['count']} for t, c in self.topics.items()],
+            'compression_format': '', 'compression_mode': '',
+            'relative_file_paths': [self.file_name],
+            'files': [{'path': self.file_name, 'starting_time': {'nanoseconds_since_epoch': start},
+                       'duration': {'nanoseconds': dur}, 'message_count': total}],
+            'custom_data': {}, 'ros_distro': 'jazzy'}}
+
+    def close(self) -> None:
+        if self.closed:
+            return
+        self.closed = True
+        text = yaml.safe_dump(self.metadata(), sort_keys=False)
+        self._w.add_metadata('rosbag2', {'serialized_metadata': text})
+        self._w.finish()
+        self._f.close()
+        (self.dir / 'metadata.yaml').write_text(text)

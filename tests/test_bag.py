@@ -1,0 +1,98 @@
+"""Recorded runs: a rosbag2 (Jazzy, MCAP) bag that the independent rosbags reader opens,
+every message decodes, counts and stamps match, values equal the simulator's."""
+import os
+
+import numpy as np
+import pytest
+import yaml
+
+pytest.importorskip('rclpy')
+from mcap.reader import make_reader  # noqa: E402
+from rosbags.highlevel import AnyReader  # noqa: E402
+from rosbags.typesys import Stores, get_typestore  # noqa: E402
+
+from heli_bringup.bag import BagError, BagWriter, message_definition  # noqa: E402
+from heli_bringup.graph import run_graph  # noqa: E402
+from heli_bringup.sim import simulate  # noqa: E402
+
+DOMAIN = 230 - os.getpid() % 10
+MS = 1_000_000
+
+
+@pytest.fixture(scope='module')
+def recorded(tmp_path_factory):
+    bag = tmp_path_factory.mktemp('run') / 'bag'
+    res, m, s = run_graph('heading_step', 'default', domain_id=DOMAIN, duration_s=8.0, bag_dir=bag)
+    return bag, res, m, s
+
+
+def test_bag_directory_is_rosbag2_jazzy(recorded):
+    bag, res, m, s = recorded
+    meta = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert meta['version'] == 9 and meta['storage_identifier'] == 'mcap'
+    assert meta['relative_file_paths'] == ['bag_0.mcap'] and (bag / 'bag_0.mcap').is_file()
+    counts = {t['topic_metadata']['name']: t['message_count'] for t in meta['topics_with_message_count']}
+    assert counts['/heli/state'] == 1601 and counts['/heli/controls'] == 800
+    assert counts['/heli/attitude_cmd'] == 160 and counts['/heli/path'] == 80
+    assert counts['/clock'] == 1601 and counts['/diagnostics'] > 0
+    for t in meta['topics_with_message_count']:
+        tm = t['topic_metadata']
+        assert tm['type_description_hash'].startswith('RIHS01_')
+        assert tm['offered_qos_profiles'][0]['reliability'] == 'reliable'
+    assert meta['duration']['nanoseconds'] == 8000 * MS
+
+
+def test_mcap_records_as_rosbag2_writes_them(recorded):
+    bag = recorded[0]
+    with open(bag / 'bag_0.mcap', 'rb') as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        assert reader.get_header().profile == 'ros2'
+        schemas = {s.name: s for s in summary.schemas.values()}
+        odom = schemas['nav_msgs/msg/Odometry']
+        assert odom.encoding == 'ros2msg'
+        assert odom.data.decode() == message_definition('nav_msgs/msg/Odometry')
+        assert 'MSG: geometry_msgs/PoseWithCovariance' in odom.data.decode()
+        for ch in summary.channels.values():
+            assert ch.message_encoding == 'cdr'
+            assert 'offered_qos_profiles' in ch.metadata and ch.metadata['topic_type_hash'].startswith('RIHS01_')
+        meta = [r for r in reader.iter_metadata()]
+        assert [r.name for r in meta] == ['rosbag2'] and 'serialized_metadata' in meta[0].metadata
+
+
+def test_independent_reader_decodes_everything_and_values_match(recorded):
+    bag, res, m, s = recorded
+    batch = simulate(s, 8.0)
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    states, n = {}, 0
+    with AnyReader([bag], default_typestore=typestore) as r:
+        for conn, t, raw in r.messages():
+            msg = r.deserialize(raw, conn.msgtype)
+            n += 1
+            if conn.topic == '/heli/state':
+                stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+                assert stamp == t  # log time is the sample's sim time
+                p = msg.pose.pose.position
+                states[t] = (p.x, p.y, p.z)
+        meta = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+        assert n == sum(c.msgcount for c in r.connections) == meta['message_count']
+    assert sorted(states) == list(range(0, 8001 * MS, 5 * MS))
+    got = np.array([states[k] for k in sorted(states)][:-1])
+    np.testing.assert_allclose(got, batch.x[:, 0:3], atol=1e-9)
+    np.testing.assert_allclose(states[8000 * MS], batch.x_final[0:3], atol=1e-9)
+
+
+def test_recording_does_not_change_the_flight(recorded):
+    _, res, m, s = recorded
+    res2, m2, _ = run_graph('heading_step', 'default', domain_id=DOMAIN, duration_s=8.0)
+    for k in m:
+        if k not in ('wall_time_s', 'real_time_factor'):
+            assert m[k] == m2[k], k
+    assert np.array_equal(res.x_final, res2.x_final)
+
+
+def test_bag_writer_refuses_to_overwrite(tmp_path):
+    (tmp_path / 'bag').mkdir()
+    (tmp_path / 'bag' / 'x').write_text('')
+    with pytest.raises(BagError, match='already exists'):
+        BagWriter(tmp_path / 'bag')
