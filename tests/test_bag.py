@@ -96,3 +96,50 @@ def test_bag_writer_refuses_to_overwrite(tmp_path):
     (tmp_path / 'bag' / 'x').write_text('')
     with pytest.raises(BagError, match='already exists'):
         BagWriter(tmp_path / 'bag')
+
+
+def test_report_from_the_bag_alone_gives_the_flight_metrics(recorded, tmp_path):
+    from heli_bringup.report import report
+    bag, res, m, s = recorded
+    got = report(bag, tmp_path)
+    # the path is rebuilt from the recorded horizons (quintic Hermite between samples)
+    for k in ('pos_err_max_m', 'alt_err_max_m'):
+        assert got[k] == pytest.approx(m[k], abs=1e-6), k
+    assert got['airspeed_err_max_kt'] == pytest.approx(m['airspeed_err_max_kt'], abs=1e-5)
+    for k in ('roll_err_max_deg', 'pitch_err_max_deg', 'yaw_err_max_deg', 'saturated_fraction',
+              'sim_time_s', 'wall_time_s'):
+        assert got[k] == m[k], k
+    for f in ('report.md', 'tracking.png', 'controls.png'):
+        assert (tmp_path / f).stat().st_size > 0
+    assert 'heading_step' in (tmp_path / 'report.md').read_text()
+
+
+def test_bad_bags_give_clear_errors(recorded, tmp_path, capsys):
+    import shutil
+
+    from heli_bringup.cli import main
+    from heli_bringup.report import read_run
+    from heli_plant import ros_io
+    with pytest.raises(BagError, match='no such file'):
+        read_run(tmp_path / 'missing')
+    (tmp_path / 'plain').mkdir()
+    with pytest.raises(BagError, match='not a bag directory'):
+        read_run(tmp_path / 'plain')
+    other = BagWriter(tmp_path / 'other')  # a bag from another graph: other topics
+    other.add_topic('/chatter', 'std_msgs/msg/String', ros_io.DIAGNOSTICS_QOS)
+    other.close()
+    with pytest.raises(BagError, match='not a heli-fc run: missing topics'):
+        read_run(tmp_path / 'other')
+    cut = tmp_path / 'cut'
+    shutil.copytree(recorded[0], cut)
+    data = (cut / 'bag_0.mcap').read_bytes()
+    (cut / 'bag_0.mcap').write_bytes(data[: len(data) // 3])
+    with pytest.raises(BagError):
+        read_run(cut)
+    (tmp_path / 'junk').mkdir()
+    (tmp_path / 'junk' / 'metadata.yaml').write_text('just: [text')
+    with pytest.raises(BagError, match='not a rosbag2 metadata file'):
+        read_run(tmp_path / 'junk')
+    assert main(['report', str(cut)]) == 2
+    err = capsys.readouterr().err
+    assert 'bag error' in err and 'Traceback' not in err

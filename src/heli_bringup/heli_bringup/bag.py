@@ -125,6 +125,7 @@ class BagWriter:
         self.t_min = None
         self.t_max = None
         self.closed = False
+        self.custom_data: dict[str, str] = {}
 
     def add_topic(self, topic: str, type_name: str, qos) -> None:
         if topic in self.topics:
@@ -166,7 +167,7 @@ class BagWriter:
             'relative_file_paths': [self.file_name],
             'files': [{'path': self.file_name, 'starting_time': {'nanoseconds_since_epoch': start},
                        'duration': {'nanoseconds': dur}, 'message_count': total}],
-            'custom_data': {}, 'ros_distro': 'jazzy'}}
+            'custom_data': dict(self.custom_data), 'ros_distro': 'jazzy'}}
 
     def close(self) -> None:
         if self.closed:

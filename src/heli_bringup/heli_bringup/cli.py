@@ -3,6 +3,7 @@
     heli sim SCENARIO [--preset paper|default|FILE] [--vehicle FILE] [--mapping-vehicle FILE]
              [--out DIR] [--json]
     heli fly SCENARIO [same options] [--processes] [--executor events|single]
+    heli report RUN_DIR_OR_BAG [--json]
     heli eval linearize|slalom|separation|migration|all [--preset P] [--out DIR] [--json]
     heli bench [--graph] [--json]
 
@@ -63,6 +64,8 @@ def cmd_fly(args) -> int:
                                        executor=args.executor, bag_dir=bag_dir)
     if args.out is not None:
         write_metrics(args.out, settings, metrics, graph='processes' if args.processes else 'one process')
+        from .report import report
+        report(args.out)
     where = 'four processes' if args.processes else f'one process, {args.executor} executor'
     print(f'scenario {settings.scenario.name}, preset {settings.preset}, '
           f'vehicle {settings.plant.name} (ROS 2 graph, lockstep, {where})')
@@ -79,6 +82,20 @@ def cmd_eval(args) -> int:
     if args.json:
         print(json.dumps(results, default=float))
     return 0
+
+
+def cmd_report(args) -> int:
+    from .report import report
+    metrics = report(args.run)
+    print(format_metrics_text(metrics))
+    if args.json:
+        print(json.dumps(metrics))
+    return 0
+
+
+def format_metrics_text(metrics):
+    from .runs import format_metrics
+    return format_metrics(metrics)
 
 
 def cmd_bench(args) -> int:
@@ -104,6 +121,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument('--executor', choices=('events', 'single'), default='events',
                    help='executor of the one-process graph (default: events)')
     p.set_defaults(func=cmd_fly)
+    p = sub.add_parser('report', help='metrics, report.md and plots of a recorded run, from its bag')
+    p.add_argument('run', type=Path, help='a run directory (with bag/) or a bag directory')
+    p.add_argument('--json', action='store_true')
+    p.set_defaults(func=cmd_report)
     p = sub.add_parser('eval', help="reproduce the paper's studies")
     p.add_argument('study', choices=('linearize', 'slalom', 'separation', 'migration', 'all'))
     p.add_argument('--preset', default='paper', help='gain preset (default: paper)')

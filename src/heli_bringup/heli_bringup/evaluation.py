@@ -15,7 +15,7 @@ import numpy as np
 from heli_fast_ctrl.law import FastGains
 from heli_plant.state import KT_TO_MPS
 
-from . import linear
+from . import linear, plots
 from .runs import run_batch
 from .settings import Settings, load_settings
 
@@ -24,10 +24,7 @@ STUDIES = ('linearize', 'slalom', 'separation', 'migration')
 
 
 def _plt():
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-    return plt
+    return plots.pyplot()
 
 
 def _progress(msg: str) -> None:
@@ -105,30 +102,7 @@ def study_slalom(s: Settings) -> tuple[dict, str, dict]:
     res, m = run_batch(s)
     path = s.scenario.path()
     p_c, v_c, _, _ = path.sample_many(res.t)
-    plt = _plt()
-    fig, ax = plt.subplots(3, 2, figsize=(11, 10))
-    a = ax[0, 0]
-    a.plot(p_c[:, 1], p_c[:, 0], label='commanded')
-    a.plot(res.x[:, 1], res.x[:, 0], '--', label='actual')
-    W = np.array(s.scenario.waypoints_N)
-    a.plot(W[:, 1], W[:, 0], 'k^', label='waypoints')
-    a.set_xlabel('east [m]'), a.set_ylabel('north [m]'), a.set_title('a) ground track'), a.legend()
-    ax[0, 1].plot(res.t, -p_c[:, 2], res.t, -res.x[:, 2], '--')
-    ax[0, 1].set_title('b) altitude [m]')
-    ax[1, 0].plot(res.t, np.linalg.norm(v_c, axis=1) / KT_TO_MPS, res.t,
-                  np.linalg.norm(res.x[:, 3:6], axis=1) / KT_TO_MPS, '--')
-    ax[1, 0].set_title('c) airspeed [kt]')
-    for a, i, title in ((ax[1, 1], 1, 'd) pitch [deg]'), (ax[2, 0], 0, 'e) roll [deg]'),
-                        (ax[2, 1], 2, 'f) yaw [deg]')):
-        a.plot(res.t, np.degrees(np.unwrap(res.att_cmd[:, i])), label='slow-loop command')
-        a.plot(res.t, np.degrees(np.unwrap(res.x[:, 6 + i])), '--', label='actual')
-        a.set_title(title)
-    ax[2, 1].legend()
-    for a in ax.flat:
-        a.grid(True)
-    for a in ax[1:, :].flat:
-        a.set_xlabel('time [s]')
-    fig.tight_layout()
+    fig = plots.tracking_figure(res.t, res.x, res.att_cmd, p_c, v_c, np.array(s.scenario.waypoints_N))
     holds = {'pitch_within_1deg': m['pitch_err_max_deg'] <= 1.0,
              'bank_within_5deg': m['roll_err_max_deg'] <= 5.0}
     md = [f'## Slalom (Fig. 3, {s.preset} preset)', '',

@@ -3,6 +3,7 @@ processes over DDS on localhost, with a monitor node that collects what they pub
 and turns it into the same time histories and metrics as the batch simulator."""
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -180,11 +181,21 @@ def run_graph(scenario: str, preset: str = 'default', vehicle: str | None = None
         domain_id = int(os.environ.get('ROS_DOMAIN_ID', '0'))
     from .bag import BagWriter
     bag = BagWriter(bag_dir) if bag_dir is not None else None
+    if bag is not None:
+        sc = settings.scenario
+        bag.custom_data.update({
+            'scenario': sc.name, 'scenario_file': str(sc.source), 'settle_time_s': repr(sc.settle_time_s),
+            'preset': settings.preset, 'vehicle': settings.plant.name,
+            'mapping_vehicle': settings.mapping.name,
+            'control_limits_rad': json.dumps([list(settings.plant.u_min), list(settings.plant.u_max)]),
+            'run': 'four processes' if processes else f'one process, {executor} executor'})
     try:
         if processes:
             res = _run_processes(settings, args, domain_id, timeout_s, bag=bag)
         else:
             res = _run_in_process(settings, args, domain_id, executor, timeout_s, bag=bag)
+        if bag is not None:
+            bag.custom_data['wall_time_s'] = repr(res.wall_time_s)
     finally:
         if bag is not None:
             bag.close()

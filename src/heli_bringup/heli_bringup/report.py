@@ -1,0 +1,150 @@
+"""``heli report DIR_OR_BAG``: the metrics of a recorded run from its bag alone, a
+``report.md`` and PNG plots (the paper's Fig. 3 panels and the controls with limits).
+
+The bag is read with the independent ``rosbags`` reader. The commanded path is rebuilt
+from the recorded horizons with the slow loop's own interpolation (exact at the 50 ms
+samples, quintic Hermite between them), so the position, altitude and airspeed errors
+agree with the flight's to about 1e-6; the attitude errors and saturation use the
+recorded commands and flags and agree exactly. The scenario's settling time and the
+vehicle's travel limits come from the bag's ``custom_data``, written by ``heli fly``.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from heli_plant import ros_io
+from heli_traj.smoother import Horizon, interpolate
+
+from .bag import BagError
+from .metrics import compute_metrics
+
+
+@dataclass
+class RecordedRun:
+    """Arrays of a recorded run (n plant steps), as the monitor builds them."""
+
+    t: np.ndarray
+    dt_s: float
+    x: np.ndarray
+    att_cmd: np.ndarray
+    u_act: np.ndarray
+    saturated: np.ndarray
+    horizons: dict
+    custom: dict
+    counts: dict
+
+
+def find_bag(path: Path) -> Path:
+    """A bag directory given itself or a run directory holding ``bag/``."""
+    path = Path(path)
+    if not path.exists():
+        raise BagError(f'{path}: no such file or directory')
+    if (path / 'metadata.yaml').is_file():
+        return path
+    if (path / 'bag' / 'metadata.yaml').is_file():
+        return path / 'bag'
+    raise BagError(f'{path}: not a bag directory (no metadata.yaml) nor a run directory with bag/')
+
+
+def read_run(path: Path) -> RecordedRun:
+    """Read a bag written by ``heli fly`` into arrays; clear errors for anything else."""
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+    bag = find_bag(path)
+    states, cmds, acts, horizons = {}, {}, {}, {}
+    try:
+        import yaml
+        info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+        custom = dict(info.get('custom_data') or {})
+    except Exception as exc:
+        raise BagError(f'{bag}/metadata.yaml: not a rosbag2 metadata file: {exc}') from None
+    try:
+        with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
+            topics = {c.topic for c in r.connections}
+            need = {ros_io.STATE_TOPIC, ros_io.ATTITUDE_CMD_TOPIC, ros_io.PATH_TOPIC, '/heli/actuators'}
+            if not need <= topics:
+                raise BagError(f'{bag}: not a heli-fc run: missing topics {sorted(need - topics)}')
+            conns = [c for c in r.connections if c.topic in need]
+            for c, _, raw in r.messages(connections=conns):
+                m = r.deserialize(raw, c.msgtype)
+                if c.topic == ros_io.STATE_TOPIC:
+                    t, x = ros_io.msg_to_state(m)
+                    states[t] = x
+                elif c.topic == ros_io.ATTITUDE_CMD_TOPIC:
+                    t, v = ros_io.named_values(m, ros_io.ATTITUDE_CMD_NAMES)
+                    cmds[t] = v
+                elif c.topic == '/heli/actuators':
+                    acts[ros_io.from_stamp(m.header.stamp)] = (list(m.position), [e > 0.5 for e in m.effort])
+                else:
+                    t0, times, p, v, a, psi = ros_io.msg_to_horizon_arrays(m)
+                    horizons[t0] = Horizon(times, p, v, a, psi)
+            counts = {c.topic: c.msgcount for c in r.connections}
+    except BagError:
+        raise
+    except Exception as exc:  # rosbags' own errors: truncated, foreign, corrupt
+        raise BagError(f'{bag}: cannot read the bag: {type(exc).__name__}: {exc}') from None
+    if not states or not cmds or not horizons:
+        raise BagError(f'{bag}: the bag holds no flight (states {len(states)}, commands '
+                       f'{len(cmds)}, horizons {len(horizons)})')
+    ts = np.array(sorted(states))[:-1]  # the last state closes the run
+    cmd_t = np.array(sorted(cmds))
+    att = [cmds[int(cmd_t[max(np.searchsorted(cmd_t, t, side='right') - 1, 0)])][0:3] for t in ts]
+    dt = int(ts[1] - ts[0]) if len(ts) > 1 else 0
+    try:
+        u_act = np.array([acts[int(t + dt)][0] for t in ts])
+        sat = np.array([acts[int(t + dt)][1] for t in ts], dtype=bool)
+    except KeyError as exc:
+        raise BagError(f'{bag}: actuator sample at {int(exc.args[0]) * 1e-9:.3f} s missing '
+                       '(truncated bag?)') from None
+    return RecordedRun(ts * 1e-9, dt * 1e-9, np.array([states[int(t)] for t in ts]), np.array(att), u_act, sat,
+                       horizons, custom, counts)
+
+
+class _RecordedPath:
+    """The commanded path as the slow loop saw it: the latest horizon, interpolated."""
+
+    def __init__(self, horizons: dict):
+        self.stamps = np.array(sorted(horizons))
+        self.h = horizons
+
+    def sample_many(self, times):
+        out = []
+        for t in np.atleast_1d(times):
+            k = int(self.stamps[np.searchsorted(self.stamps, round(t * 1e9), side='right') - 1])
+            out.append(interpolate(self.h[k], float(t)))
+        return (np.array([s.p for s in out]), np.array([s.v for s in out]),
+                np.array([s.a for s in out]), np.array([s.psi for s in out]))
+
+
+def report(path: Path, out_dir: Path | None = None) -> dict:
+    """Write report.md and the plots for a run; returns its metrics."""
+    from . import plots
+    run = read_run(path)
+    bag = find_bag(path)
+    out = Path(out_dir) if out_dir is not None else bag.parent
+    out.mkdir(parents=True, exist_ok=True)
+    settle = float(run.custom.get('settle_time_s', 0.0))
+    sim_time = len(run.t) * run.dt_s  # as the batch simulator counts it
+    wall = float(run.custom.get('wall_time_s', 'nan'))
+    rp = _RecordedPath(run.horizons)
+    m = compute_metrics(run.t, run.x, run.att_cmd, run.saturated, rp, settle, sim_time, wall)
+    p_c, v_c, _, _ = rp.sample_many(run.t)
+    fig = plots.tracking_figure(run.t, run.x, run.att_cmd, p_c, v_c)
+    fig.savefig(out / 'tracking.png', dpi=110)
+    limits = json.loads(run.custom['control_limits_rad']) if 'control_limits_rad' in run.custom else None
+    fig2 = plots.controls_figure(run.t, run.u_act, *(limits if limits else (None, None)))
+    fig2.savefig(out / 'controls.png', dpi=110)
+    plots.pyplot().close('all')
+    lines = [f'# Run report: {run.custom.get("scenario", "?")} '
+             f'({run.custom.get("preset", "?")} preset, vehicle {run.custom.get("vehicle", "?")})', '',
+             f'From the bag `{bag}` alone. Metrics after {settle} s:', '',
+             '| metric | value |', '|---|---|',
+             *[f'| {k} | {v:.6g} |' for k, v in m.items()], '',
+             'Messages: ' + ', '.join(f'{k} {v}' for k, v in sorted(run.counts.items())), '',
+             '![tracking](tracking.png)', '', '![controls](controls.png)', '']
+    (out / 'report.md').write_text('\n'.join(lines))
+    return m
