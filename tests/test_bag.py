@@ -1,6 +1,7 @@
 """Recorded runs: a rosbag2 (Jazzy, MCAP) bag that the independent rosbags reader opens,
 every message decodes, counts and stamps match, values equal the simulator's."""
 import os
+import time
 
 import numpy as np
 import pytest
@@ -143,3 +144,73 @@ def test_bad_bags_give_clear_errors(recorded, tmp_path, capsys):
     assert main(['report', str(cut)]) == 2
     err = capsys.readouterr().err
     assert 'bag error' in err and 'Traceback' not in err
+
+
+def test_replay_controllers_reproduces_the_recording_and_catches_a_change(recorded, capsys):
+    from heli_bringup.cli import main
+    from heli_bringup.replay import replay_controllers
+    bag = recorded[0]
+    same = replay_controllers(bag, domain_id=DOMAIN)
+    assert same['ticks'] == {'attitude_cmd': 160, 'controls': 800}
+    assert max(same['attitude_cmd'].values()) == 0.0 and max(same['controls'].values()) == 0.0
+    os.environ['ROS_DOMAIN_ID'] = str(DOMAIN)
+    try:
+        assert main(['replay-controllers', str(bag), '--preset', 'paper']) == 1
+    finally:
+        os.environ.pop('ROS_DOMAIN_ID')
+    out = capsys.readouterr().out
+    assert 'DIFFERENT' in out and 'controls.lateral_cyclic' in out
+
+
+def test_play_republishes_with_clock(recorded):
+    import threading
+
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rosgraph_msgs.msg import Clock as ClockMsg
+
+    from heli_bringup.replay import play
+    from heli_plant import ros_io
+    bag = recorded[0]
+    dom = DOMAIN - 10
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=dom)
+    node = rclpy.create_node('listener', context=ctx)
+    got, clocks = [], []
+    node.create_subscription(ros_io.JointState, ros_io.CONTROLS_TOPIC, lambda m: got.append(m),
+                             ros_io.LOCKSTEP_QOS)
+    node.create_subscription(ClockMsg, '/clock', lambda m: clocks.append(ros_io.from_stamp(m.clock)),
+                             ros_io.DIAGNOSTICS_QOS)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    stop = threading.Event()
+
+    def spin():
+        while not stop.is_set():
+            ex.spin_once(timeout_sec=0.01)
+    th = threading.Thread(target=spin)
+    th.start()
+    try:
+        time.sleep(1.0)  # discovery
+        t0 = time.monotonic()
+        counts = play(bag, rate=8.0, topics=[ros_io.CONTROLS_TOPIC], start_s=2.0, domain_id=dom)
+        wall = time.monotonic() - t0
+        time.sleep(0.5)
+    finally:
+        stop.set()
+        th.join()
+        ex.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+    assert counts == {ros_io.CONTROLS_TOPIC: 600}  # 2 s .. 8 s at 100 Hz
+    assert len(got) == 600 and ros_io.from_stamp(got[0].header.stamp) == 2000 * MS
+    assert 0.5 < wall < 3.0  # 6 s of recording at 8x: about 0.75 s
+    assert clocks and clocks[-1] == 7990 * MS and all(b >= a for a, b in zip(clocks, clocks[1:]))
+
+
+def test_play_rejects_unknown_topics_and_bad_rates(recorded):
+    from heli_bringup.replay import play
+    with pytest.raises(BagError, match="no topics \\['/nope'\\]"):
+        play(recorded[0], topics=['/nope'], domain_id=DOMAIN)
+    with pytest.raises(BagError, match='rate must be a positive number'):
+        play(recorded[0], rate=0.0, domain_id=DOMAIN)

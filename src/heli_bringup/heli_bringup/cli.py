@@ -4,6 +4,8 @@
              [--out DIR] [--json]
     heli fly SCENARIO [same options] [--processes] [--executor events|single]
     heli report RUN_DIR_OR_BAG [--json]
+    heli replay-controllers BAG [--preset P] [--tolerance RAD] [--json]
+    heli play BAG [--rate R] [--topics T ...] [--start S] [--loop]
     heli eval linearize|slalom|separation|migration|all [--preset P] [--out DIR] [--json]
     heli bench [--graph] [--json]
 
@@ -98,6 +100,30 @@ def format_metrics_text(metrics):
     return format_metrics(metrics)
 
 
+def cmd_replay_controllers(args) -> int:
+    from .replay import replay_controllers
+    r = replay_controllers(args.bag, args.preset)
+    worst = 0.0
+    print(f'fresh controllers ({r["preset"]} preset) against the recording, '
+          f'{r["ticks"]["attitude_cmd"]} slow and {r["ticks"]["controls"]} fast ticks:')
+    for group in ('attitude_cmd', 'controls'):
+        for name, d in r[group].items():
+            print(f'  {group}.{name:<20} largest difference {d:.3e} rad')
+            worst = max(worst, d)
+    ok = worst <= args.tolerance
+    print(f'{"OK" if ok else "DIFFERENT"}: largest {worst:.3e} rad, tolerance {args.tolerance:g}')
+    if args.json:
+        print(json.dumps(r))
+    return 0 if ok else 1
+
+
+def cmd_play(args) -> int:
+    from .replay import play
+    counts = play(args.bag, args.rate, args.topics, args.start, args.loop)
+    print('played: ' + ', '.join(f'{k} {v}' for k, v in sorted(counts.items())))
+    return 0
+
+
 def cmd_bench(args) -> int:
     from .bench import benchmark, graph_benchmark
     numbers = graph_benchmark() if args.graph else benchmark()
@@ -125,6 +151,20 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument('run', type=Path, help='a run directory (with bag/) or a bag directory')
     p.add_argument('--json', action='store_true')
     p.set_defaults(func=cmd_report)
+    p = sub.add_parser('replay-controllers',
+                       help='feed a bag\'s states and path to fresh controllers and compare their commands')
+    p.add_argument('bag', type=Path, help='a run directory (with bag/) or a bag directory')
+    p.add_argument('--preset', default=None, help="gain preset (default: the recorded run's)")
+    p.add_argument('--tolerance', type=float, default=1e-9, help='largest accepted difference [rad]')
+    p.add_argument('--json', action='store_true')
+    p.set_defaults(func=cmd_replay_controllers)
+    p = sub.add_parser('play', help='republish a bag with /clock (like ros2 bag play --clock)')
+    p.add_argument('bag', type=Path)
+    p.add_argument('--rate', type=float, default=1.0, help='pace relative to the recording')
+    p.add_argument('--topics', nargs='+', default=None, help='only these topics')
+    p.add_argument('--start', type=float, default=0.0, help='start at this recorded time [s]')
+    p.add_argument('--loop', action='store_true', help='play again and again')
+    p.set_defaults(func=cmd_play)
     p = sub.add_parser('eval', help="reproduce the paper's studies")
     p.add_argument('study', choices=('linearize', 'slalom', 'separation', 'migration', 'all'))
     p.add_argument('--preset', default='paper', help='gain preset (default: paper)')

@@ -1,0 +1,220 @@
+"""Replaying recorded runs.
+
+``heli replay-controllers BAG``: the regression check after a change to a gain or a law.
+The recorded plant states and path are fed, as recorded (the CDR bytes), into fresh slow
+and fast controller nodes running in lockstep; the fresh slow loop feeds the fresh fast
+loop. Their commands are compared with the recorded ones, command by command.
+
+``heli play BAG``: republish the recorded messages with /clock from the recorded time, at
+the recorded pace scaled by ``rate``, like ``ros2 bag play --clock``.
+"""
+from __future__ import annotations
+
+import math
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+from heli_plant.config import config_dir
+
+from .bag import BagError
+from .report import find_bag
+
+CMD_NAMES = ('roll', 'pitch', 'yaw', 'collective')
+CTL_NAMES = ('lateral_cyclic', 'longitudinal_cyclic', 'pedal', 'collective')
+
+
+def read_raw(bag: Path, topics=None) -> tuple[dict, dict, dict]:
+    """{topic: [(log time ns, CDR bytes), ...]} in time order, {topic: type}, custom_data."""
+    import yaml
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+    bag = find_bag(bag)
+    try:
+        info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+        custom = dict(info.get('custom_data') or {})
+        out, types = {}, {}
+        with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
+            conns = [c for c in r.connections if topics is None or c.topic in topics]
+            for c in conns:
+                types[c.topic] = c.msgtype
+                out.setdefault(c.topic, [])
+            if conns:  # (an empty list would mean "all" to the reader)
+                for c, t, raw in r.messages(connections=conns):
+                    out[c.topic].append((t, bytes(raw)))
+    except BagError:
+        raise
+    except Exception as exc:
+        raise BagError(f'{bag}: cannot read the bag: {type(exc).__name__}: {exc}') from None
+    return out, types, custom
+
+
+def _init(domain_id, args):
+    import rclpy
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, args=args, domain_id=domain_id)
+    return ctx
+
+
+def replay_controllers(bag: Path, preset: str | None = None, domain_id: int | None = None,
+                       batch_s: float = 1.0, timeout_s: float = 60.0) -> dict:
+    """Largest difference per command between fresh controllers and the recording:
+    {'attitude_cmd': {'roll': ..., ...}, 'controls': {...}, 'ticks': {...}} [rad]."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.serialization import deserialize_message
+
+    from heli_fast_ctrl.node import FastNode
+    from heli_plant import ros_io
+    from heli_plant.rotations import wrap_pi
+    from heli_slow_ctrl.node import SlowNode
+    topics = {ros_io.STATE_TOPIC, ros_io.PATH_TOPIC, ros_io.ATTITUDE_CMD_TOPIC, ros_io.CONTROLS_TOPIC}
+    raw, _, custom = read_raw(bag, topics)
+    missing = topics - {t for t, v in raw.items() if v}
+    if missing:
+        raise BagError(f'{bag}: not a heli-fc run: missing {sorted(missing)}')
+    preset = preset or custom.get('preset', 'default')
+    cdir = config_dir()
+    pfile = preset if preset.endswith('.yaml') else str(cdir / 'presets' / f'{preset}.yaml')
+    if not Path(pfile).is_file():
+        raise BagError(f'unknown preset {preset!r} ({pfile} not found)')
+    args = ['--ros-args', '--params-file', str(cdir / 'heli.yaml'), '--params-file', pfile]
+    domain_id = int(os.environ.get('ROS_DOMAIN_ID', '0')) if domain_id is None else domain_id
+    ctx = _init(domain_id, args)
+    nodes, ex = [], None
+    rec_cmd = {ros_io.from_stamp(deserialize_message(b, ros_io.JointState).header.stamp):
+               deserialize_message(b, ros_io.JointState) for _, b in raw[ros_io.ATTITUDE_CMD_TOPIC]}
+    rec_ctl = {ros_io.from_stamp(deserialize_message(b, ros_io.JointState).header.stamp):
+               deserialize_message(b, ros_io.JointState) for _, b in raw[ros_io.CONTROLS_TOPIC]}
+    got_cmd, got_ctl = {}, {}
+    try:
+        slow, fast = SlowNode(context=ctx), FastNode(context=ctx)
+        feeder = rclpy.create_node('heli_replay', context=ctx)
+        nodes += [slow, fast, feeder]
+        pubs = {t: feeder.create_publisher(typ, t, ros_io.LOCKSTEP_QOS)
+                for t, typ in ((ros_io.STATE_TOPIC, ros_io.Odometry),
+                               (ros_io.PATH_TOPIC, ros_io.MultiDOFJointTrajectory))}
+        feeder.create_subscription(ros_io.JointState, ros_io.ATTITUDE_CMD_TOPIC,
+                                   lambda m: got_cmd.__setitem__(ros_io.from_stamp(m.header.stamp), m),
+                                   ros_io.LOCKSTEP_QOS)
+        feeder.create_subscription(ros_io.JointState, ros_io.CONTROLS_TOPIC,
+                                   lambda m: got_ctl.__setitem__(ros_io.from_stamp(m.header.stamp), m),
+                                   ros_io.LOCKSTEP_QOS)
+        ex = SingleThreadedExecutor(context=ctx)
+        for n in nodes:
+            ex.add_node(n)
+        feed = sorted([(t, ros_io.PATH_TOPIC, b) for t, b in raw[ros_io.PATH_TOPIC]] +
+                      [(t, ros_io.STATE_TOPIC, b) for t, b in raw[ros_io.STATE_TOPIC]],
+                      key=lambda e: (e[0], e[1] != ros_io.PATH_TOPIC))
+        step = int(batch_s * 1e9)
+        k = 0
+        end = feed[-1][0]
+        t_batch = 0
+        while k < len(feed):
+            t_batch += step
+            while k < len(feed) and feed[k][0] < t_batch:
+                pubs[feed[k][1]].publish(feed[k][2])
+                k += 1
+            want_c = [t for t in rec_cmd if t < min(t_batch, end)]
+            want_u = [t for t in rec_ctl if t < min(t_batch, end)]
+            t0 = time.monotonic()
+            while not (all(t in got_cmd for t in want_c) and all(t in got_ctl for t in want_u)):
+                ex.spin_once(timeout_sec=0.01)
+                if time.monotonic() - t0 > timeout_s:
+                    raise RuntimeError(f'the fresh controllers did not answer up to '
+                                       f'{t_batch * 1e-9:.1f} s within {timeout_s} s')
+    finally:
+        if ex is not None:
+            ex.shutdown()
+        for n in nodes:
+            n.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+
+    def diffs(rec, got, names):
+        out = {n: 0.0 for n in names}
+        for t, m in rec.items():
+            if t not in got:
+                raise RuntimeError(f'no fresh command stamped {t * 1e-9:.3f} s')
+            _, a = ros_io.named_values(m, names)
+            _, b = ros_io.named_values(got[t], names)
+            for n, x, y in zip(names, a, b):
+                d = abs(wrap_pi(x - y)) if n == 'yaw' else abs(x - y)
+                out[n] = max(out[n], d)
+        return out
+    return {'attitude_cmd': diffs(rec_cmd, got_cmd, CMD_NAMES),
+            'controls': diffs(rec_ctl, got_ctl, CTL_NAMES),
+            'ticks': {'attitude_cmd': len(rec_cmd), 'controls': len(rec_ctl)}, 'preset': preset}
+
+
+def play(bag: Path, rate: float = 1.0, topics=None, start_s: float = 0.0, loop: bool = False,
+         domain_id: int | None = None, max_loops: int | None = None,
+         wait_for_subscribers_s: float = 2.0) -> dict:
+    """Republish a bag with /clock at the recorded pace times ``rate``; returns counts.
+
+    Before the first message it waits up to wait_for_subscribers_s for a subscriber on
+    every played topic (discovery takes a moment), and at the end for them to take the
+    last messages."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rosgraph_msgs.msg import Clock as ClockMsg
+
+    from heli_plant import ros_io
+    if not (rate > 0 and math.isfinite(rate)):
+        raise BagError(f'rate must be a positive number, got {rate}')
+    if topics:
+        import yaml
+        info = yaml.safe_load((find_bag(bag) / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+        have = {t['topic_metadata']['name'] for t in info['topics_with_message_count']}
+        unknown = set(topics) - have
+        if unknown:
+            raise BagError(f'{bag}: no topics {sorted(unknown)} in the bag (it has {sorted(have)})')
+    raw, types, _ = read_raw(bag, set(topics) if topics else None)
+    domain_id = int(os.environ.get('ROS_DOMAIN_ID', '0')) if domain_id is None else domain_id
+    ctx = _init(domain_id, ['--ros-args'])
+    node = rclpy.create_node('heli_play', context=ctx)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    counts: dict[str, int] = {}
+    try:
+        import importlib
+        pubs = {}
+        for t, typ in types.items():
+            if t == '/clock':
+                continue
+            pkg, _, name = typ.split('/')
+            cls = getattr(importlib.import_module(f'{pkg}.msg'), name)
+            qos = ros_io.DIAGNOSTICS_QOS if t == ros_io.DIAGNOSTICS_TOPIC else ros_io.LOCKSTEP_QOS
+            pubs[t] = node.create_publisher(cls, t, qos)
+        clock = node.create_publisher(ClockMsg, '/clock', ros_io.CLOCK_QOS)
+        events = sorted((t, topic, b) for topic, msgs in raw.items() if topic != '/clock'
+                        for t, b in msgs if t >= start_s * 1e9)
+        if not events:
+            raise BagError(f'{bag}: nothing to play after {start_s} s')
+        t_wait = time.monotonic()
+        while any(p.get_subscription_count() == 0 for p in pubs.values()) and \
+                time.monotonic() - t_wait < wait_for_subscribers_s:
+            ex.spin_once(timeout_sec=0.05)
+        loops = 0
+        while True:
+            wall0, t0 = time.monotonic(), events[0][0]
+            for t, topic, b in events:
+                due = wall0 + (t - t0) * 1e-9 / rate
+                while time.monotonic() < due:
+                    ex.spin_once(timeout_sec=max(0.0, min(0.01, due - time.monotonic())))
+                clock.publish(ClockMsg(clock=ros_io.to_stamp(t)))
+                pubs[topic].publish(b)
+                counts[topic] = counts.get(topic, 0) + 1
+            loops += 1
+            if not loop or (max_loops is not None and loops >= max_loops):
+                break
+        from rclpy.duration import Duration
+        for p in pubs.values():
+            p.wait_for_all_acked(Duration(seconds=5))
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+    return counts
