@@ -214,3 +214,46 @@ def test_play_rejects_unknown_topics_and_bad_rates(recorded):
         play(recorded[0], topics=['/nope'], domain_id=DOMAIN)
     with pytest.raises(BagError, match='rate must be a positive number'):
         play(recorded[0], rate=0.0, domain_id=DOMAIN)
+
+
+def test_hard_killed_recording_is_recovered_up_to_the_last_chunk(recorded, tmp_path):
+    from heli_bringup.bag import recover
+    from heli_bringup.report import report
+    src = tmp_path / 'killed'
+    src.mkdir()
+    data = (recorded[0] / 'bag_0.mcap').read_bytes()
+    (src / 'killed_0.mcap').write_bytes(data[: len(data) * 17 // 20])  # no summary, no metadata.yaml
+    counts = recover(src, tmp_path / 'recovered')
+    assert 0 < counts['/heli/state'] < 1601
+    with AnyReader([tmp_path / 'recovered'], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
+        n = sum(1 for c, t, raw in r.messages() if r.deserialize(raw, c.msgtype) is not None)
+    assert n == sum(counts.values())
+    m = report(tmp_path / 'recovered', tmp_path / 'out')
+    assert 'heading_step' in (tmp_path / 'out' / 'report.md').read_text()  # run info survived
+    assert 'wall_time_s' not in m and 0 < m['sim_time_s'] < 8.0
+    with pytest.raises(BagError, match='no .mcap file'):
+        recover(tmp_path / 'out', tmp_path / 'again')
+
+
+def test_sigint_during_a_recorded_flight_leaves_a_complete_bag(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    from pathlib import Path
+    heli = Path(sys.executable).parent / 'heli'
+    env = dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN - 5))
+    p = subprocess.Popen([str(heli), 'fly', 'slalom', '--out', str(tmp_path / 'run')], env=env,
+                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    bag = tmp_path / 'run' / 'bag'
+    t0 = time.monotonic()
+    while not (bag / 'bag_0.mcap').exists() or (bag / 'bag_0.mcap').stat().st_size < 300_000:
+        time.sleep(0.1)
+        assert time.monotonic() - t0 < 60 and p.poll() is None
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=30)
+    assert p.returncode == 130, out
+    meta = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
+        n = sum(1 for c, t, raw in r.messages() if r.deserialize(raw, c.msgtype) is not None)
+    assert n == meta['message_count'] > 0
+    assert meta['duration']['nanoseconds'] < 45_000 * MS  # it really was cut short

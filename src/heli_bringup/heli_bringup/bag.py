@@ -127,6 +127,12 @@ class BagWriter:
         self.closed = False
         self.custom_data: dict[str, str] = {}
 
+    def set_run_info(self, info: dict[str, str]) -> None:
+        """Describe the run (scenario, preset, ...): kept in custom_data, and written at once
+        as an MCAP metadata record ``heli_run`` so that a hard-killed bag still has it."""
+        self.custom_data.update(info)
+        self._w.add_metadata('heli_run', {k: str(v) for k, v in info.items()})
+
     def add_topic(self, topic: str, type_name: str, qos) -> None:
         if topic in self.topics:
             return
@@ -140,6 +146,18 @@ class BagWriter:
                                        metadata={'offered_qos_profiles': qos_yaml,
                                                  'topic_type_hash': h})
         self.topics[topic] = {'id': cid, 'type': type_name, 'qos': qos_dict(qos), 'hash': h, 'count': 0}
+
+    def add_topic_raw(self, topic: str, schema, channel_metadata: dict) -> None:
+        """A topic copied from another MCAP file (its schema and channel metadata as they are)."""
+        if schema.name not in self._schemas:
+            self._schemas[schema.name] = self._w.register_schema(
+                name=schema.name, encoding=schema.encoding, data=schema.data)
+        cid = self._w.register_channel(topic=topic, message_encoding='cdr',
+                                       schema_id=self._schemas[schema.name],
+                                       metadata=dict(channel_metadata))
+        qos = yaml.safe_load(channel_metadata.get('offered_qos_profiles', '[]')) or [{}]
+        self.topics[topic] = {'id': cid, 'type': schema.name, 'qos': qos[0],
+                              'hash': channel_metadata.get('topic_type_hash', ''), 'count': 0}
 
     def write(self, topic: str, t_ns: int, data: bytes) -> None:
         """One serialized (CDR) message at time t_ns [ns]."""
@@ -178,3 +196,46 @@ class BagWriter:
         self._w.finish()
         self._f.close()
         (self.dir / 'metadata.yaml').write_text(text)
+
+
+def recover(src: str | os.PathLike, dst: str | os.PathLike) -> dict:
+    """Rebuild a bag from the MCAP file of a recording that was killed hard: every
+    message in the completed chunks (a killed writer leaves no summary, no footer and no
+    metadata.yaml) is copied into a new, complete bag at dst. Returns counts per topic."""
+    import io
+    import struct
+
+    from mcap.exceptions import McapError
+    from mcap.records import Channel, Message, Metadata, Schema
+    from mcap.stream_reader import StreamReader
+    src = Path(src)
+    files = sorted(src.glob('*.mcap')) if src.is_dir() else [src]
+    if not files:
+        raise BagError(f'{src}: no .mcap file to recover')
+    schemas, channels, counts = {}, {}, {}
+    out = BagWriter(dst)
+    try:
+        for f in files:
+            data = f.read_bytes()
+            try:
+                for rec in StreamReader(io.BytesIO(data), skip_magic=False).records:
+                    if isinstance(rec, Schema):
+                        schemas[rec.id] = rec
+                    elif isinstance(rec, Channel):
+                        channels[rec.id] = rec
+                    elif isinstance(rec, Metadata) and rec.name == 'heli_run':
+                        out.custom_data.update(rec.metadata)
+                    elif isinstance(rec, Message) and rec.channel_id in channels:
+                        ch = channels[rec.channel_id]
+                        if ch.topic not in out.topics:
+                            out.add_topic_raw(ch.topic, schemas[ch.schema_id], ch.metadata)
+                        out.write(ch.topic, rec.log_time, rec.data)
+                        counts[ch.topic] = counts.get(ch.topic, 0) + 1
+            except (McapError, EOFError, ValueError, KeyError, struct.error):
+                pass  # the cut (mcap's EndOfFile is an McapError): what came before is kept
+    finally:
+        out.custom_data['recovered_from'] = str(src)
+        out.close()
+    if not counts:
+        raise BagError(f'{src}: no complete message found')
+    return counts

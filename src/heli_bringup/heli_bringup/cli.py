@@ -5,6 +5,7 @@
     heli fly SCENARIO [same options] [--processes] [--executor events|single]
     heli report RUN_DIR_OR_BAG [--json]
     heli replay-controllers BAG [--preset P] [--tolerance RAD] [--json]
+    heli bag recover DAMAGED_BAG NEW_BAG
     heli play BAG [--rate R] [--topics T ...] [--start S] [--loop]
     heli eval linearize|slalom|separation|migration|all [--preset P] [--out DIR] [--json]
     heli bench [--graph] [--json]
@@ -57,9 +58,12 @@ def cmd_fly(args) -> int:
     from .runs import format_metrics, write_metrics
     import signal
 
-    def on_term(signum, frame):  # SIGTERM like SIGINT: the bag is finished, not cut
-        raise KeyboardInterrupt
-    signal.signal(signal.SIGTERM, on_term)
+    from . import graph
+
+    def on_signal(signum, frame):  # SIGINT and SIGTERM: stop cleanly, finish the bag
+        graph.STOP.set()
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
     bag_dir = args.out / 'bag' if args.out is not None else None
     res, metrics, settings = run_graph(args.scenario, args.preset, args.vehicle,
                                        args.mapping_vehicle, processes=args.processes,
@@ -124,6 +128,13 @@ def cmd_play(args) -> int:
     return 0
 
 
+def cmd_bag_recover(args) -> int:
+    from .bag import recover
+    counts = recover(args.src, args.dst)
+    print(f'recovered into {args.dst}: ' + ', '.join(f'{k} {v}' for k, v in sorted(counts.items())))
+    return 0
+
+
 def cmd_bench(args) -> int:
     from .bench import benchmark, graph_benchmark
     numbers = graph_benchmark() if args.graph else benchmark()
@@ -165,6 +176,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument('--start', type=float, default=0.0, help='start at this recorded time [s]')
     p.add_argument('--loop', action='store_true', help='play again and again')
     p.set_defaults(func=cmd_play)
+    p = sub.add_parser('bag', help='bag tools')
+    bsub = p.add_subparsers(dest='bag_command', required=True)
+    q = bsub.add_parser('recover', help='rebuild a complete bag from a hard-killed recording')
+    q.add_argument('src', type=Path, help='the damaged bag directory or .mcap file')
+    q.add_argument('dst', type=Path, help='the new bag directory (must not exist)')
+    q.set_defaults(func=cmd_bag_recover)
     p = sub.add_parser('eval', help="reproduce the paper's studies")
     p.add_argument('study', choices=('linearize', 'slalom', 'separation', 'migration', 'all'))
     p.add_argument('--preset', default='paper', help='gain preset (default: paper)')

@@ -8,6 +8,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -18,6 +19,10 @@ from heli_plant.config import config_dir
 
 from .metrics import compute_metrics
 from .settings import Settings, load_settings
+
+#: Set by a signal handler (heli fly): the spin loops stop at the next turn, outside any
+#: callback, and the bag is closed. Raising from a handler inside rclpy's C++ is unsafe.
+STOP = threading.Event()
 
 NODE_EXECUTABLES = (('heli_traj', 'traj_node'), ('heli_slow_ctrl', 'slow_node'),
                     ('heli_fast_ctrl', 'fast_node'), ('heli_plant', 'plant_node'))
@@ -183,7 +188,7 @@ def run_graph(scenario: str, preset: str = 'default', vehicle: str | None = None
     bag = BagWriter(bag_dir) if bag_dir is not None else None
     if bag is not None:
         sc = settings.scenario
-        bag.custom_data.update({
+        bag.set_run_info({
             'scenario': sc.name, 'scenario_file': str(sc.source), 'settle_time_s': repr(sc.settle_time_s),
             'preset': settings.preset, 'vehicle': settings.plant.name,
             'mapping_vehicle': settings.mapping.name,
@@ -208,6 +213,8 @@ def run_graph(scenario: str, preset: str = 'default', vehicle: str | None = None
 def _spin_until(executor, done, timeout_s: float, what: str):
     t0 = time.monotonic()
     while not done():
+        if STOP.is_set():
+            raise KeyboardInterrupt
         executor.spin_once(timeout_sec=0.05)
         if time.monotonic() - t0 > timeout_s:
             raise TimeoutError(f'{what} did not finish within {timeout_s} s of wall time')

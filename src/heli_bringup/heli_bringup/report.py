@@ -91,9 +91,17 @@ def read_run(path: Path) -> RecordedRun:
         raise BagError(f'{bag}: the bag holds no flight (states {len(states)}, commands '
                        f'{len(cmds)}, horizons {len(horizons)})')
     ts = np.array(sorted(states))[:-1]  # the last state closes the run
+    dt = int(ts[1] - ts[0]) if len(ts) > 1 else 0
+    complete = [int(t + dt) in acts and int(t) >= min(cmds) for t in ts]
+    if not all(complete):  # a recovered (cut) recording: keep the complete steps
+        first_gap = complete.index(False)
+        if any(complete[first_gap:]):
+            raise BagError(f'{bag}: samples missing in the middle of the run (at '
+                           f'{ts[first_gap] * 1e-9:.3f} s)')
+        ts = ts[:first_gap]
+        custom['truncated_at_s'] = repr(float(ts[-1]) * 1e-9 if len(ts) else 0.0)
     cmd_t = np.array(sorted(cmds))
     att = [cmds[int(cmd_t[max(np.searchsorted(cmd_t, t, side='right') - 1, 0)])][0:3] for t in ts]
-    dt = int(ts[1] - ts[0]) if len(ts) > 1 else 0
     try:
         u_act = np.array([acts[int(t + dt)][0] for t in ts])
         sat = np.array([acts[int(t + dt)][1] for t in ts], dtype=bool)
@@ -131,7 +139,13 @@ def report(path: Path, out_dir: Path | None = None) -> dict:
     sim_time = len(run.t) * run.dt_s  # as the batch simulator counts it
     wall = float(run.custom.get('wall_time_s', 'nan'))
     rp = _RecordedPath(run.horizons)
-    m = compute_metrics(run.t, run.x, run.att_cmd, run.saturated, rp, settle, sim_time, wall)
+    if run.t[-1] < settle:
+        raise BagError(f'{bag}: the run ends at {run.t[-1]:.2f} s, before the settling time '
+                       f'{settle} s: no metrics')
+    m = compute_metrics(run.t, run.x, run.att_cmd, run.saturated, rp, settle, sim_time,
+                        wall if wall == wall else 1.0)
+    if wall != wall:  # not recorded (a recovered bag): no wall time, no real-time factor
+        del m['wall_time_s'], m['real_time_factor']
     p_c, v_c, _, _ = rp.sample_many(run.t)
     fig = plots.tracking_figure(run.t, run.x, run.att_cmd, p_c, v_c)
     fig.savefig(out / 'tracking.png', dpi=110)
@@ -141,7 +155,9 @@ def report(path: Path, out_dir: Path | None = None) -> dict:
     plots.pyplot().close('all')
     lines = [f'# Run report: {run.custom.get("scenario", "?")} '
              f'({run.custom.get("preset", "?")} preset, vehicle {run.custom.get("vehicle", "?")})', '',
-             f'From the bag `{bag}` alone. Metrics after {settle} s:', '',
+             f'From the bag `{bag}` alone. Metrics after {settle} s'
+             + (f' (recording cut at {float(run.custom["truncated_at_s"]):.3f} s)' if 'truncated_at_s' in run.custom else '')
+             + ':', '',
              '| metric | value |', '|---|---|',
              *[f'| {k} | {v:.6g} |' for k, v in m.items()], '',
              'Messages: ' + ', '.join(f'{k} {v}' for k, v in sorted(run.counts.items())), '',
