@@ -57,8 +57,10 @@ def test_mcap_records_as_rosbag2_writes_them(recorded):
         for ch in summary.channels.values():
             assert ch.message_encoding == 'cdr'
             assert 'offered_qos_profiles' in ch.metadata and ch.metadata['topic_type_hash'].startswith('RIHS01_')
-        meta = [r for r in reader.iter_metadata()]
-        assert [r.name for r in meta] == ['rosbag2'] and 'serialized_metadata' in meta[0].metadata
+        meta = {r.name: r.metadata for r in reader.iter_metadata()}
+        assert set(meta) == {'rosbag2', 'heli_run'}  # rosbag2's record, and ours (run info)
+        assert yaml.safe_load(meta['rosbag2']['serialized_metadata'])['rosbag2_bagfile_information']['version'] == 9
+        assert meta['heli_run']['scenario'] == 'heading_step'
 
 
 def test_independent_reader_decodes_everything_and_values_match(recorded):
