@@ -443,3 +443,29 @@ def test_stamp_buffer_accepts_new_and_repeated_samples_and_flags_conflicts():
     for t in (20, 30, 40):
         assert b.put(t, [0.0]) is True
     assert b.get(10) is None and b.latest() == (40, [0.0]) and b.latest(35) == (30, [0.0])
+
+
+def test_standalone_recorder_joins_a_real_time_graph(ros, tmp_path):
+    """`heli record` in its own process records a real-time graph like `ros2 bag record`."""
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+    ctx, ex, nodes = ros('lockstep:=false')
+    domain = ctx.get_domain_id()
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
+    heli = Path(sys.executable).parent / 'heli'
+    rec = subprocess.Popen([str(heli), 'record', str(tmp_path / 'bag'), '--duration', '6'], env=env,
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    time.sleep(1.5)  # the recorder is up before the graph starts
+    for cls in (TrajNode, SlowNode, FastNode):
+        _add(ex, nodes, cls(context=ctx))
+    _add(ex, nodes, PlantNode(context=ctx))
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 2.0:
+        ex.spin_once(timeout_sec=0.001)
+    out, _ = rec.communicate(timeout=30)
+    assert rec.returncode == 0, out
+    with AnyReader([tmp_path / 'bag'], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
+        counts = {c.topic: c.msgcount for c in r.connections}
+        n = sum(1 for c, t, raw in r.messages() if r.deserialize(raw, c.msgtype) is not None)
+    assert counts['/heli/state'] > 100 and counts['/heli/controls'] > 50 and counts['/heli/path'] > 5
+    assert n == sum(counts.values())

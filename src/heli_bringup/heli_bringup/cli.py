@@ -5,6 +5,7 @@
     heli fly SCENARIO [same options] [--processes] [--executor events|single]
     heli report RUN_DIR_OR_BAG [--json]
     heli replay-controllers BAG [--preset P] [--tolerance RAD] [--json]
+    heli record NEW_BAG [--duration S]
     heli bag recover DAMAGED_BAG NEW_BAG
     heli play BAG [--rate R] [--topics T ...] [--start S] [--loop]
     heli eval linearize|slalom|separation|migration|all [--preset P] [--out DIR] [--json]
@@ -128,6 +129,20 @@ def cmd_play(args) -> int:
     return 0
 
 
+def cmd_record(args) -> int:
+    import signal
+
+    from . import graph
+
+    def on_signal(signum, frame):
+        graph.STOP.set()
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    counts = graph.record(args.bag, duration_s=args.duration)
+    print(f'recorded into {args.bag}: ' + ', '.join(f'{k} {v}' for k, v in sorted(counts.items())))
+    return 0
+
+
 def cmd_bag_recover(args) -> int:
     from .bag import recover
     counts = recover(args.src, args.dst)
@@ -176,6 +191,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument('--start', type=float, default=0.0, help='start at this recorded time [s]')
     p.add_argument('--loop', action='store_true', help='play again and again')
     p.set_defaults(func=cmd_play)
+    p = sub.add_parser('record', help='record a running graph (lockstep or real time) into a bag')
+    p.add_argument('bag', type=Path, help='the new bag directory')
+    p.add_argument('--duration', type=float, default=None, help='stop after this wall time [s]')
+    p.set_defaults(func=cmd_record)
     p = sub.add_parser('bag', help='bag tools')
     bsub = p.add_subparsers(dest='bag_command', required=True)
     q = bsub.add_parser('recover', help='rebuild a complete bag from a hard-killed recording')

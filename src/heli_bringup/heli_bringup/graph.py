@@ -69,7 +69,7 @@ class _Monitor:
     """A node that takes every topic of the graph as published (raw CDR, reliable,
     keep-all), keeps what the metrics need and, given a BagWriter, records everything."""
 
-    def __init__(self, context, bag=None):
+    def __init__(self, context, bag=None, keep_arrays: bool = True):
         from rclpy.node import Node
         from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
         from rclpy.serialization import deserialize_message
@@ -79,6 +79,7 @@ class _Monitor:
         self.ros_io = ros_io
         self.deserialize = deserialize_message
         self.bag = bag
+        self.keep_arrays = keep_arrays  # False for a pure recorder: memory stays bounded
         self.node = Node('heli_monitor', context=context)
         qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -108,7 +109,7 @@ class _Monitor:
                 self.clocks.add(t)
             if self.bag is not None:
                 self.bag.write(topic, t, data)
-            if keep is not None:
+            if keep is not None and self.keep_arrays:
                 keep(m)
         return cb
 
@@ -326,3 +327,30 @@ def _run_processes(settings, args, domain_id, timeout_s, log_dir: Path | None = 
         if monitor is not None:
             monitor.node.destroy_node()
         rclpy.try_shutdown(context=ctx)
+
+
+def record(bag_dir: Path, domain_id: int | None = None, duration_s: float | None = None) -> dict:
+    """A standalone recorder (like ``ros2 bag record``): join whatever graph runs on the
+    domain, lockstep or real time, and record its topics into a new bag until SIGINT /
+    SIGTERM (``STOP``) or ``duration_s`` of wall time. Returns the counts per topic."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    from .bag import BagWriter
+    domain_id = int(os.environ.get('ROS_DOMAIN_ID', '0')) if domain_id is None else domain_id
+    bag = BagWriter(bag_dir)
+    bag.set_run_info({'recorder': 'heli record', 'domain_id': str(domain_id)})
+    ctx = _init(domain_id, ['--ros-args'])
+    monitor = _Monitor(ctx, bag, keep_arrays=False)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(monitor.node)
+    t0 = time.monotonic()
+    try:
+        while not STOP.is_set() and (duration_s is None or time.monotonic() - t0 < duration_s):
+            ex.spin_once(timeout_sec=0.05)
+    finally:
+        ex.shutdown()
+        monitor.node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+        bag.close()
+    return {t: c['count'] for t, c in bag.topics.items()}
