@@ -39,32 +39,42 @@ def _add_run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument('--json', action='store_true', help='print the metrics as JSON on the last line')
 
 
+def _print_run(header: str, metrics: dict, as_json: bool) -> None:
+    from .runs import format_metrics
+    print(header)
+    print(format_metrics(metrics))
+    if as_json:
+        print(json.dumps(metrics))
+
+
+def _stop_on_signals() -> None:
+    """SIGINT and SIGTERM stop the graph at its next turn (bags are finished, not cut)."""
+    import signal
+
+    from . import graph
+
+    def on_signal(signum, frame):
+        graph.STOP.set()
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+
+
 def cmd_sim(args) -> int:
-    from .runs import format_metrics, run_batch, write_outputs
+    from .runs import run_batch, write_outputs
     from .settings import load_settings
     settings = load_settings(args.scenario, args.preset, args.vehicle, args.mapping_vehicle)
     res, metrics = run_batch(settings)
     if args.out is not None:
         write_outputs(args.out, settings, res, metrics)
-    print(f'scenario {settings.scenario.name}, preset {settings.preset}, '
-          f'vehicle {settings.plant.name} (batch simulator)')
-    print(format_metrics(metrics))
-    if args.json:
-        print(json.dumps(metrics))
+    _print_run(f'scenario {settings.scenario.name}, preset {settings.preset}, '
+               f'vehicle {settings.plant.name} (batch simulator)', metrics, args.json)
     return 0
 
 
 def cmd_fly(args) -> int:
     from .graph import run_graph
-    from .runs import format_metrics, write_metrics
-    import signal
-
-    from . import graph
-
-    def on_signal(signum, frame):  # SIGINT and SIGTERM: stop cleanly, finish the bag
-        graph.STOP.set()
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
+    from .runs import write_metrics
+    _stop_on_signals()
     bag_dir = args.out / 'bag' if args.out is not None else None
     res, metrics, settings = run_graph(args.scenario, args.preset, args.vehicle,
                                        args.mapping_vehicle, processes=args.processes,
@@ -74,11 +84,8 @@ def cmd_fly(args) -> int:
         from .report import report
         report(args.out)
     where = 'four processes' if args.processes else f'one process, {args.executor} executor'
-    print(f'scenario {settings.scenario.name}, preset {settings.preset}, '
-          f'vehicle {settings.plant.name} (ROS 2 graph, lockstep, {where})')
-    print(format_metrics(metrics))
-    if args.json:
-        print(json.dumps(metrics))
+    _print_run(f'scenario {settings.scenario.name}, preset {settings.preset}, '
+               f'vehicle {settings.plant.name} (ROS 2 graph, lockstep, {where})', metrics, args.json)
     return 0
 
 
@@ -94,15 +101,8 @@ def cmd_eval(args) -> int:
 def cmd_report(args) -> int:
     from .report import report
     metrics = report(args.run)
-    print(format_metrics_text(metrics))
-    if args.json:
-        print(json.dumps(metrics))
+    _print_run(f'run {args.run} (from its bag)', metrics, args.json)
     return 0
-
-
-def format_metrics_text(metrics):
-    from .runs import format_metrics
-    return format_metrics(metrics)
 
 
 def cmd_replay_controllers(args) -> int:
@@ -130,15 +130,9 @@ def cmd_play(args) -> int:
 
 
 def cmd_record(args) -> int:
-    import signal
-
-    from . import graph
-
-    def on_signal(signum, frame):
-        graph.STOP.set()
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
-    counts = graph.record(args.bag, duration_s=args.duration)
+    from .graph import record
+    _stop_on_signals()
+    counts = record(args.bag, duration_s=args.duration)
     print(f'recorded into {args.bag}: ' + ', '.join(f'{k} {v}' for k, v in sorted(counts.items())))
     return 0
 

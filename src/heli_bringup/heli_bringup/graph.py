@@ -160,12 +160,23 @@ class _Monitor:
                            self.states[n * r.plant_ns], n * r.plant_dt, wall, counts)
 
 
-def _init(domain_id: int, args: list[str]):
+def init_context(domain_id: int, args: list[str]):
+    """A fresh rclpy context on a domain, discovery kept on this machine."""
     import rclpy
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     ctx = rclpy.Context()
     rclpy.init(context=ctx, args=args, domain_id=domain_id)
     return ctx
+
+
+def teardown(executor, nodes, ctx) -> None:
+    """Executor, nodes and context down, in that order (the Jazzy demos' finally)."""
+    import rclpy
+    if executor is not None:
+        executor.shutdown()
+    for n in nodes:
+        n.destroy_node()
+    rclpy.try_shutdown(context=ctx)
 
 
 def run_graph(scenario: str, preset: str = 'default', vehicle: str | None = None,
@@ -222,7 +233,6 @@ def _spin_until(executor, done, timeout_s: float, what: str):
 
 
 def _run_in_process(settings, args, domain_id, executor_kind, timeout_s, bag=None) -> GraphResult:
-    import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.experimental import EventsExecutor
 
@@ -230,7 +240,7 @@ def _run_in_process(settings, args, domain_id, executor_kind, timeout_s, bag=Non
     from heli_plant.node import PlantNode
     from heli_slow_ctrl.node import SlowNode
     from heli_traj.node import TrajNode
-    ctx = _init(domain_id, args)
+    ctx = init_context(domain_id, args)
     nodes = []
     ex = None
     try:
@@ -255,11 +265,7 @@ def _run_in_process(settings, args, domain_id, executor_kind, timeout_s, bag=Non
             ex.spin_once(timeout_sec=0.01)
         return monitor.result(settings, wall)
     finally:
-        if ex is not None:
-            ex.shutdown()
-        for n in nodes:
-            n.destroy_node()
-        rclpy.try_shutdown(context=ctx)
+        teardown(ex, nodes, ctx)
 
 
 def _tail(path: Path, lines: int = 15) -> str:
@@ -273,7 +279,6 @@ def _run_processes(settings, args, domain_id, timeout_s, log_dir: Path | None = 
                    bag=None) -> GraphResult:
     import tempfile
 
-    import rclpy
     from rclpy.executors import SingleThreadedExecutor
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                PYTHONUNBUFFERED='1')
@@ -281,7 +286,7 @@ def _run_processes(settings, args, domain_id, timeout_s, log_dir: Path | None = 
     log_dir = Path(tempfile.mkdtemp(prefix='heli-graph-')) if log_dir is None else log_dir
     log_dir.mkdir(parents=True, exist_ok=True)
     procs, logs = [], []
-    ctx = _init(domain_id, args)
+    ctx = init_context(domain_id, args)
     monitor = None
     ex = None
     try:
@@ -322,25 +327,20 @@ def _run_processes(settings, args, domain_id, timeout_s, log_dir: Path | None = 
                 p.wait(timeout=10)
             except subprocess.TimeoutExpired:
                 p.kill()
-        if ex is not None:
-            ex.shutdown()
-        if monitor is not None:
-            monitor.node.destroy_node()
-        rclpy.try_shutdown(context=ctx)
+        teardown(ex, [monitor.node] if monitor is not None else [], ctx)
 
 
 def record(bag_dir: Path, domain_id: int | None = None, duration_s: float | None = None) -> dict:
     """A standalone recorder (like ``ros2 bag record``): join whatever graph runs on the
     domain, lockstep or real time, and record its topics into a new bag until SIGINT /
     SIGTERM (``STOP``) or ``duration_s`` of wall time. Returns the counts per topic."""
-    import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
     from .bag import BagWriter
     domain_id = int(os.environ.get('ROS_DOMAIN_ID', '0')) if domain_id is None else domain_id
     bag = BagWriter(bag_dir)
     bag.set_run_info({'recorder': 'heli record', 'domain_id': str(domain_id)})
-    ctx = _init(domain_id, ['--ros-args'])
+    ctx = init_context(domain_id, ['--ros-args'])
     monitor = _Monitor(ctx, bag, keep_arrays=False)
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(monitor.node)
@@ -349,8 +349,6 @@ def record(bag_dir: Path, domain_id: int | None = None, duration_s: float | None
         while not STOP.is_set() and (duration_s is None or time.monotonic() - t0 < duration_s):
             ex.spin_once(timeout_sec=0.05)
     finally:
-        ex.shutdown()
-        monitor.node.destroy_node()
-        rclpy.try_shutdown(context=ctx)
+        teardown(ex, [monitor.node], ctx)
         bag.close()
     return {t: c['count'] for t, c in bag.topics.items()}

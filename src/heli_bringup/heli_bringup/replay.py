@@ -19,6 +19,7 @@ from pathlib import Path
 from heli_plant.config import config_dir
 
 from .bag import BagError
+from .graph import init_context, teardown
 from .report import find_bag
 
 CMD_NAMES = ('roll', 'pitch', 'yaw', 'collective')
@@ -50,14 +51,6 @@ def read_raw(bag: Path, topics=None) -> tuple[dict, dict, dict]:
     return out, types, custom
 
 
-def _init(domain_id, args):
-    import rclpy
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx, args=args, domain_id=domain_id)
-    return ctx
-
-
 def replay_controllers(bag: Path, preset: str | None = None, domain_id: int | None = None,
                        batch_s: float = 1.0, timeout_s: float = 60.0) -> dict:
     """Largest difference per command between fresh controllers and the recording:
@@ -82,7 +75,7 @@ def replay_controllers(bag: Path, preset: str | None = None, domain_id: int | No
         raise BagError(f'unknown preset {preset!r} ({pfile} not found)')
     args = ['--ros-args', '--params-file', str(cdir / 'heli.yaml'), '--params-file', pfile]
     domain_id = int(os.environ.get('ROS_DOMAIN_ID', '0')) if domain_id is None else domain_id
-    ctx = _init(domain_id, args)
+    ctx = init_context(domain_id, args)
     nodes, ex = [], None
     rec_cmd = {ros_io.from_stamp(deserialize_message(b, ros_io.JointState).header.stamp):
                deserialize_message(b, ros_io.JointState) for _, b in raw[ros_io.ATTITUDE_CMD_TOPIC]}
@@ -126,11 +119,7 @@ def replay_controllers(bag: Path, preset: str | None = None, domain_id: int | No
                     raise RuntimeError(f'the fresh controllers did not answer up to '
                                        f'{t_batch * 1e-9:.1f} s within {timeout_s} s')
     finally:
-        if ex is not None:
-            ex.shutdown()
-        for n in nodes:
-            n.destroy_node()
-        rclpy.try_shutdown(context=ctx)
+        teardown(ex, nodes, ctx)
 
     def diffs(rec, got, names):
         out = {n: 0.0 for n in names}
@@ -172,7 +161,7 @@ def play(bag: Path, rate: float = 1.0, topics=None, start_s: float = 0.0, loop: 
             raise BagError(f'{bag}: no topics {sorted(unknown)} in the bag (it has {sorted(have)})')
     raw, types, _ = read_raw(bag, set(topics) if topics else None)
     domain_id = int(os.environ.get('ROS_DOMAIN_ID', '0')) if domain_id is None else domain_id
-    ctx = _init(domain_id, ['--ros-args'])
+    ctx = init_context(domain_id, ['--ros-args'])
     node = rclpy.create_node('heli_play', context=ctx)
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
@@ -213,7 +202,5 @@ def play(bag: Path, rate: float = 1.0, topics=None, start_s: float = 0.0, loop: 
         for p in pubs.values():
             p.wait_for_all_acked(Duration(seconds=5))
     finally:
-        ex.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown(context=ctx)
+        teardown(ex, [node], ctx)
     return counts
