@@ -194,9 +194,7 @@ def test_play_republishes_with_clock(recorded):
     th.start()
     try:
         time.sleep(1.0)  # discovery
-        t0 = time.monotonic()
         counts = play(bag, rate=8.0, topics=[ros_io.CONTROLS_TOPIC], start_s=2.0, domain_id=dom)
-        wall = time.monotonic() - t0
         time.sleep(0.5)
     finally:
         stop.set()
@@ -204,9 +202,12 @@ def test_play_republishes_with_clock(recorded):
         ex.shutdown()
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
+    pacing = counts.pop('pacing_wall_s')
     assert counts == {ros_io.CONTROLS_TOPIC: 600}  # 2 s .. 8 s at 100 Hz
     assert len(got) == 600 and ros_io.from_stamp(got[0].header.stamp) == 2000 * MS
-    assert 0.5 < wall < 3.0  # 6 s of recording at 8x: about 0.75 s
+    # 5.99 s of recording (2.00 .. 7.99 s) at 8x: 0.74875 s; the player waits for each
+    # message's due time, so it may run late (a busy machine), never early
+    assert 5.99 / 8 <= pacing[0] < 1.5
     assert clocks and clocks[-1] == 7990 * MS and all(b >= a for a, b in zip(clocks, clocks[1:]))
 
 

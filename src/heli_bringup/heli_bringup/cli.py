@@ -125,7 +125,9 @@ def cmd_replay_controllers(args) -> int:
 def cmd_play(args) -> int:
     from .replay import play
     counts = play(args.bag, args.rate, args.topics, args.start, args.loop)
-    print('played: ' + ', '.join(f'{k} {v}' for k, v in sorted(counts.items())))
+    pacing = counts.pop('pacing_wall_s')
+    print('played: ' + ', '.join(f'{k} {v}' for k, v in sorted(counts.items()))
+          + f' in {sum(pacing):.2f} s')
     return 0
 
 

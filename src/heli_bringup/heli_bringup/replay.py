@@ -140,7 +140,8 @@ def replay_controllers(bag: Path, preset: str | None = None, domain_id: int | No
 def play(bag: Path, rate: float = 1.0, topics=None, start_s: float = 0.0, loop: bool = False,
          domain_id: int | None = None, max_loops: int | None = None,
          wait_for_subscribers_s: float = 2.0) -> dict:
-    """Republish a bag with /clock at the recorded pace times ``rate``; returns counts.
+    """Republish a bag with /clock at the recorded pace times ``rate``; returns counts per
+    topic and ``pacing_wall_s`` (first to last message, per loop).
 
     Before the first message it waits up to wait_for_subscribers_s for a subscriber on
     every played topic (discovery takes a moment), and at the end for them to take the
@@ -186,6 +187,7 @@ def play(bag: Path, rate: float = 1.0, topics=None, start_s: float = 0.0, loop: 
                 time.monotonic() - t_wait < wait_for_subscribers_s:
             ex.spin_once(timeout_sec=0.05)
         loops = 0
+        pacing = []
         while True:
             wall0, t0 = time.monotonic(), events[0][0]
             for t, topic, b in events:
@@ -195,6 +197,7 @@ def play(bag: Path, rate: float = 1.0, topics=None, start_s: float = 0.0, loop: 
                 clock.publish(ClockMsg(clock=ros_io.to_stamp(t)))
                 pubs[topic].publish(b)
                 counts[topic] = counts.get(topic, 0) + 1
+            pacing.append(time.monotonic() - wall0)
             loops += 1
             if not loop or (max_loops is not None and loops >= max_loops):
                 break
@@ -203,4 +206,5 @@ def play(bag: Path, rate: float = 1.0, topics=None, start_s: float = 0.0, loop: 
             p.wait_for_all_acked(Duration(seconds=5))
     finally:
         teardown(ex, [node], ctx)
+    counts['pacing_wall_s'] = pacing  # wall time from the first to the last message, per loop
     return counts
