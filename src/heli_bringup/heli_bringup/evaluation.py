@@ -31,6 +31,14 @@ def _progress(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
+def design_deviation(poles: dict, key: str, kd: float, kp: float) -> float:
+    """Largest distance [1/s] of the `key` ('slow' or 'fast') reduced-system poles, over
+    all operating points of the linearize JSON, from the roots of s^2 + kd s + kp."""
+    design = np.roots([1.0, kd, kp])
+    return float(max(np.min(np.abs(np.array([complex(*p) for p in d[key]])[:, None] - design),
+                            axis=1).max() for d in poles.values()))
+
+
 def _poles_text(ev) -> str:
     out = []
     for e in ev:
@@ -57,10 +65,8 @@ def study_linearize(s: Settings) -> tuple[dict, str, dict]:
                     f'{_poles_text(full[full.imag >= 0])} |')
     design_s = np.roots([1, s.slow_gains.kd, s.slow_gains.kp])
     design_f = np.roots([1, s.fast_gains.kd, s.fast_gains.kp])
-    dev_s = max(np.min(np.abs(np.array([complex(*p) for p in d['slow']])[:, None] - design_s), axis=1).max()
-                for d in data.values())
-    dev_f = max(np.min(np.abs(np.array([complex(*p) for p in d['fast']])[:, None] - design_f), axis=1).max()
-                for d in data.values())
+    dev_s = design_deviation(data, 'slow', s.slow_gains.kd, s.slow_gains.kp)
+    dev_f = design_deviation(data, 'fast', s.fast_gains.kd, s.fast_gains.kp)
     md = [f'## Linearization ({s.preset} preset)', '',
           f'Central differences, step {linear.STEP:g} in every (error) state; trim at each '
           'speed, reference moving with the aircraft. Slow and fast reduced systems with the '
@@ -301,8 +307,7 @@ def claims_table(results: dict, gains: dict) -> list[str]:
         lin = results['linearize']
         for key, label in (('slow', 'slow'), ('fast', 'fast')):
             design = np.roots([1, *(gains[key])])
-            dev = max(np.min(np.abs(np.array([complex(*p) for p in lin[pt][key]])[:, None] - design),
-                             axis=1).max() for pt in lin)
+            dev = design_deviation(lin, key, *gains[key])
             rows.append(f'| Exact mapping: {label} reduced system at the design poles '
                         f'({design[0]:.3g}), hover and 200 kt | max deviation {dev:.1e} over hover, '
                         f'60, 100, 200 kt | {"yes" if dev < 1e-4 else "no"} |')

@@ -26,6 +26,10 @@ class Rates:
     def plant_dt(self) -> float:
         return self.plant_ns * 1e-9
 
+    def steps(self, duration_s: float) -> int:
+        """Plant steps in a flight of duration_s [s] (the run ends at steps * plant_ns)."""
+        return int(round(duration_s * 1e9)) // self.plant_ns
+
 
 @dataclass(frozen=True)
 class Settings:
