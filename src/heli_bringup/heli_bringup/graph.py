@@ -128,24 +128,38 @@ class _Monitor:
         t, u = self.ros_io.msg_to_controls(m)
         self.controls[t] = u
 
-    def complete(self, end_ns: int) -> bool:
-        """The last state, actuator and clock samples (stamped end_ns) have arrived."""
-        return end_ns in self.states and end_ns in self.acts and end_ns in self.clocks
+    def missing(self, settings: Settings) -> dict[str, list[int]]:
+        """Stamps [ns] not (yet) received, per kind, of every sample the metrics need:
+        states at 0..end, actuator samples after each step, attitude commands and controls
+        at each slow and fast tick before the end."""
+        r = settings.rates
+        end = r.steps(settings.scenario.duration_s) * r.plant_ns
+        expect = (('states', self.states, range(0, end + 1, r.plant_ns)),
+                  ('actuator samples', self.acts, range(r.plant_ns, end + 1, r.plant_ns)),
+                  ('attitude commands', self.cmds, range(0, end, r.slow_ns)),
+                  ('controls', self.controls, range(0, end, r.fast_ns)))
+        out = {}
+        for what, have, stamps in expect:
+            gone = [t for t in stamps if t not in have]
+            if gone:
+                out[what] = gone
+        return out
+
+    def complete(self, settings: Settings) -> bool:
+        """Every sample the metrics need, and the final /clock tick, have arrived (the
+        processes' topics come by different paths: the last state can arrive before the
+        last controls)."""
+        r = settings.rates
+        end = r.steps(settings.scenario.duration_s) * r.plant_ns
+        return end in self.clocks and not self.missing(settings)
 
     def result(self, settings: Settings, wall: float) -> GraphResult:
         r = settings.rates
-        n = (round(settings.scenario.duration_s * 1e9) // r.plant_ns)
+        n = r.steps(settings.scenario.duration_s)
         t_ns = np.arange(n) * r.plant_ns
-        for what, have, period in (('states', self.states, r.plant_ns),
-                                   ('actuator samples', self.acts, r.plant_ns),
-                                   ('attitude commands', self.cmds, r.slow_ns),
-                                   ('controls', self.controls, r.fast_ns)):
-            expect = range(period if have is self.acts else 0, n * r.plant_ns + (1 if have is self.states
-                           or have is self.acts else 0), period)
-            missing = [t for t in expect if t not in have]
-            if missing:
-                raise RuntimeError(f'the monitor missed {len(missing)} {what} (first at '
-                                   f'{missing[0] * 1e-9:.3f} s): the metrics would be wrong')
+        for what, gone in self.missing(settings).items():
+            raise RuntimeError(f'the monitor missed {len(gone)} {what} (first at '
+                               f'{gone[0] * 1e-9:.3f} s): the metrics would be wrong')
         cmd_t = np.array(sorted(self.cmds))
         ctl_t = np.array(sorted(self.controls))
         att, ucmd, sat = [], [], []
@@ -260,8 +274,7 @@ def _run_in_process(settings, args, domain_id, executor_kind, timeout_s, bag=Non
             raise RuntimeError(f'the plant stopped: {plant.failed}')
         # let the monitor take the last messages
         t_last = time.monotonic()
-        end = (round(settings.scenario.duration_s * 1e9) // settings.rates.plant_ns) * settings.rates.plant_ns
-        while not monitor.complete(end) and time.monotonic() - t_last < 5.0:
+        while not monitor.complete(settings) and time.monotonic() - t_last < 5.0:
             ex.spin_once(timeout_sec=0.01)
         return monitor.result(settings, wall)
     finally:
@@ -299,7 +312,6 @@ def _run_processes(settings, args, domain_id, timeout_s, log_dir: Path | None = 
             logs.append(log_dir / f'{pkg}.log')
             with open(logs[-1], 'w') as log:  # a file, never an undrained pipe
                 procs.append(subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT))
-        end = (round(settings.scenario.duration_s * 1e9) // settings.rates.plant_ns) * settings.rates.plant_ns
         wall0 = time.perf_counter()
         first = [None]
 
@@ -307,10 +319,10 @@ def _run_processes(settings, args, domain_id, timeout_s, log_dir: Path | None = 
             if first[0] is None and monitor.states:
                 first[0] = time.perf_counter()
             for p, log in zip(procs, logs):
-                if p.poll() is not None and not monitor.complete(end):
+                if p.poll() is not None and not monitor.complete(settings):
                     raise RuntimeError(f'{log.stem} exited early ({p.returncode}); its log '
                                        f'{log}:\n{_tail(log)}')
-            return monitor.complete(end)
+            return monitor.complete(settings)
         try:
             _spin_until(ex, done, timeout_s, 'the graph (processes)')
         except TimeoutError as exc:
