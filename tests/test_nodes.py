@@ -453,9 +453,10 @@ def test_standalone_recorder_joins_a_real_time_graph(ros, tmp_path):
     domain = ctx.get_domain_id()
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
     heli = Path(sys.executable).parent / 'heli'
-    rec = subprocess.Popen([str(heli), 'record', str(tmp_path / 'bag'), '--duration', '6'], env=env,
+    rec = subprocess.Popen([str(heli), 'record', str(tmp_path / 'bag'), '--duration', '8'], env=env,
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    time.sleep(1.5)  # the recorder is up before the graph starts
+    probe = Probe(ctx, ex, nodes)  # the graph starts once the recorder listens
+    probe.spin_until(lambda: probe.node.count_subscribers(ros_io.STATE_TOPIC) >= 1, timeout=30.0)
     for cls in (TrajNode, SlowNode, FastNode):
         _add(ex, nodes, cls(context=ctx))
     _add(ex, nodes, PlantNode(context=ctx))
