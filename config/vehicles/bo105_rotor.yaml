@@ -1,7 +1,8 @@
 # MBB BO-105C for the rotor plant (heli_plant.rotor): the TMAN vehicle of bo105.yaml
 # (an identical copy of its `vehicle:` keys: the controllers' mapping, the travel and rate
-# limits and the hover-trim blade angles the controls are deviations from), plus
-# `model: rotor` and the physical data of the rotor model in `rotor:`.
+# limits and the hover-trim blade angles the controls are deviations from), a `trim:`
+# schedule for that mapping, plus `model: rotor` and the physical data of the rotor model
+# in `rotor:`.
 # Every rotor entry is {value, source}. "Padfield Tab. 4A.1" is the Bo105 configuration
 # table of Padfield, Helicopter Flight Dynamics (2nd ed., 2007, Appendix 4A), AS RECALLED
 # (not re-read from the book for this file: check before relying on a digit); the
@@ -106,6 +107,19 @@ heli_plant:
           max_deg: 25.17
           rate_max_dps: 100.0
           source: "trim: NASA CR-3144 case 29; travel +/-15 deg about trim and rate: estimate"
+      # The trim the controllers' TMAN mapping is expanded about (heli_common.tman): the
+      # helicopter's trim as a flight-control design would take it from its simulation
+      # model; the derivatives above stay bo105.yaml's, so the mapping still differs from
+      # the plant in every derivative, in the rotor, servo and delay dynamics.
+      trim:
+        speeds_kt: [0, 10, 20, 30, 40, 50, 60, 80, 100, 120, 140]
+        pitch_deg: [2.63, 2.53, 2.32, 2, 1.57, 1.03, 0.39, -1.15, -2.96, -4.92, -6.91]
+        roll_deg: [-2.63, -2.52, -2.24, -1.93, -1.71, -1.60, -1.57, -1.73, -2.14, -2.81, -3.76]
+        lateral_deg: [-0.21, -0.26, -0.28, -0.30, -0.32, -0.37, -0.42, -0.59, -0.84, -1.18, -1.63]
+        longitudinal_deg: [0.51, 0.13, -0.22, -0.53, -0.81, -1.10, -1.41, -2.17, -3.24, -4.72, -6.70]
+        collective_deg: [-0.15, -0.38, -0.97, -1.60, -2.05, -2.27, -2.31, -1.92, -0.95, 0.58, 2.65]
+        pedal_deg: [1.93, 2.39, 3.61, 5.07, 6.15, 6.77, 7.08, 7.13, 6.67, 5.79, 4.50]
+        source: "the rotor model's own trim (this file's rotor section), rounded to 0.01 deg: heli trim vehicles/bo105_rotor.yaml --yaml"
       model: rotor
       rotor:
         mass_kg: {value: 2200.0, source: "Padfield Tab. 4A.1 (Bo105 mass)"}

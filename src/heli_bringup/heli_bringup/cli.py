@@ -10,6 +10,7 @@
     heli play BAG [--rate R] [--topics T ...] [--start S] [--loop]
     heli eval linearize|slalom|separation|migration|all [--preset P] [--out DIR] [--json]
     heli params [NODE] [--preset P]
+    heli trim VEHICLE_FILE [--speeds-kt V ...] [--yaml]
     heli bench [--graph | --recording] [--json]
 
 SCENARIO is a name in config/scenarios/ (hover, level, level_200kt, heading_step,
@@ -199,6 +200,23 @@ def cmd_params(args) -> int:
     return 0
 
 
+def cmd_trim(args) -> int:
+    from heli_analysis.trim import TRIM_SPEEDS_KT, format_rows, trim_rows, trim_section
+    speeds = tuple(args.speeds_kt) if args.speeds_kt else TRIM_SPEEDS_KT
+    if any(not (v >= 0.0 and v < float('inf')) for v in speeds):
+        raise ConfigError(f'--speeds-kt must be finite and >= 0, got {list(speeds)}')
+    try:
+        rows = trim_rows(args.vehicle, speeds)
+    except RuntimeError as exc:  # the rotor model found no trim
+        raise ConfigError(f'{args.vehicle}: {exc}') from None
+    if args.yaml:
+        print(trim_section(rows, f'trim of {Path(args.vehicle).name}: heli trim '
+                                 f'{Path(args.vehicle).name} --yaml'), end='')
+    else:
+        print(format_rows(rows), end='')
+    return 0
+
+
 def cmd_bench(args) -> int:
     from heli_analysis.bench import benchmark
 
@@ -280,6 +298,14 @@ def main(argv: list[str] | None = None) -> int:
                         'file, to copy and edit')
     p.add_argument('--preset', default='default', help='preset for the controllers\' gains')
     p.set_defaults(func=cmd_params)
+    p = sub.add_parser('trim', help="a vehicle's trim of straight, level flight against airspeed")
+    p.add_argument('vehicle', help='vehicle file (model: tman or rotor)')
+    p.add_argument('--speeds-kt', type=float, nargs='+', default=None,
+                   help='airspeeds [kt] (default: 0 to 140 kt)')
+    p.add_argument('--yaml', action='store_true',
+                   help="print the vehicle file's trim: section (what a mapping is expanded "
+                        'about)')
+    p.set_defaults(func=cmd_trim)
     p = sub.add_parser('bench',
                        help='benchmark the numerical core (or, with --graph, the node graph)')
     p.add_argument('--graph', action='store_true',

@@ -26,6 +26,12 @@ index  constant  name       unit         meaning (per unit mass / inertia, body 
 12     NP        Np         1/s          r_dot per roll rate p
 13     NDR       N_delta_r  rad/s^2/rad  r_dot per pedal
 =====  ========  =========  ===========  ================================================
+
+An optional ``trim`` section (its own speeds) gives the trim of straight, level flight
+at each airspeed: pitch and roll attitude and the four controls. Without it the model is
+the literal TMAN (Eq. 26's trim from ``tan(theta) = Xu V / g``, zero trim collective and
+roll); with it the forces and moments are expansions about that trim
+(:mod:`heli_common.tman`), so the mapping trims where the helicopter does.
 """
 from __future__ import annotations
 
@@ -51,6 +57,39 @@ DERIVATIVE_NAMES = tuple(name for name, _ in DERIVATIVES)
 #: Control derivatives must not vanish anywhere: the controllers divide by them.
 CONTROL_DERIVATIVES = (ZDC, LDA, MDE, NDR)
 
+#: The trim section's scheduled quantities in TrimSchedule.table order: key (degrees in
+#: the file), meaning. Controls are deviations from ``controls.<name>.trim_deg``.
+TRIM_KEYS = (('pitch_deg', 'pitch attitude theta'), ('roll_deg', 'roll attitude phi'),
+             ('lateral_deg', 'lateral cyclic'), ('longitudinal_deg', 'longitudinal cyclic'),
+             ('collective_deg', 'collective'), ('pedal_deg', 'pedal'))
+
+
+@dataclass(frozen=True)
+class TrimSchedule:
+    """Trim of straight, level flight with zero sideslip against airspeed.
+
+    speeds_mps: breakpoints [m/s], strictly increasing, from 0; table[k][i]: quantity k
+    (TRIM_KEYS order: theta, phi [rad], then the controls' deviations [rad] in
+    CONTROL_NAMES order) at speeds_mps[i]; linear interpolation, ends held. source: where
+    the numbers come from."""
+
+    speeds_mps: tuple[float, ...]
+    table: tuple[tuple[float, ...], ...]
+    source: str
+
+    def at(self, speed_mps: float) -> tuple[float, ...]:
+        """(theta, phi, lat, lon, col, ped) [rad] at an airspeed [m/s]."""
+        s = self.speeds_mps
+        if not speed_mps == speed_mps:
+            raise ValueError('airspeed is NaN')
+        if speed_mps <= s[0]:
+            return tuple(row[0] for row in self.table)
+        if speed_mps >= s[-1]:
+            return tuple(row[-1] for row in self.table)
+        i = bisect.bisect_right(s, speed_mps) - 1
+        w = (speed_mps - s[i]) / (s[i + 1] - s[i])
+        return tuple(row[i] + w * (row[i + 1] - row[i]) for row in self.table)
+
 
 @dataclass(frozen=True)
 class VehicleParams:
@@ -66,6 +105,8 @@ class VehicleParams:
     Study factors (1: the vehicle as given): z_force_scale, roll_moment_scale (the
     paper's migration study); mass_scale: actual mass over the mass the derivatives are
     per (the aerodynamic specific forces, trim thrust included, divide by it).
+    trim: the trim schedule the forces and moments are expanded about (None: the
+    literal TMAN trim).
     """
 
     name: str
@@ -80,6 +121,7 @@ class VehicleParams:
     z_force_scale: float = 1.0
     roll_moment_scale: float = 1.0
     mass_scale: float = 1.0
+    trim: TrimSchedule | None = None
 
     def derivatives_at(self, speed_mps: float) -> list[float]:
         """All derivatives at an airspeed [m/s], linear interpolation, ends held."""
@@ -147,12 +189,36 @@ def vehicle_from_section(sec: Section) -> VehicleParams:
         u_min.append(math.radians(lo - t))
         u_max.append(math.radians(hi - t))
     csec.done()
+    schedule = _trim_schedule(sec.section('trim'), u_min, u_max) if sec.has('trim') else None
     sec.done()
     return VehicleParams(
         name=name, g=g, speeds_mps=tuple(v * KT_TO_MPS for v in speeds_kt),
         table=tuple(tuple(r) for r in table), engine_tau_s=tau,
         u_min=tuple(u_min), u_max=tuple(u_max), u_rate_max=tuple(rate),
-        u_trim_ref=tuple(trim))
+        u_trim_ref=tuple(trim), trim=schedule)
+
+
+def _trim_schedule(sec: Section, u_min, u_max) -> TrimSchedule:
+    """The ``trim`` section: ``speeds_kt`` (from 0, strictly increasing), every TRIM_KEYS
+    list at those speeds [deg], ``source``; trim controls inside the travel."""
+    speeds_kt = sec.numbers('speeds_kt', lo=0.0)
+    if speeds_kt[0] != 0.0 or any(b <= a for a, b in zip(speeds_kt, speeds_kt[1:])):
+        raise sec.error('speeds_kt', 'must start at 0 and be strictly increasing')
+    rows = []
+    for key, _ in TRIM_KEYS:
+        lim = 89.0 if key in ('pitch_deg', 'roll_deg') else None
+        rows.append(tuple(math.radians(v) for v in sec.numbers(
+            key, length=len(speeds_kt), lo=None if lim is None else -lim,
+            hi=None if lim is None else lim)))
+    for k, name in enumerate(CONTROL_NAMES):
+        key = TRIM_KEYS[2 + k][0]
+        if any(not u_min[k] < v < u_max[k] for v in rows[2 + k]):
+            raise sec.error(key, f'trim {name} outside its travel '
+                                 f'({math.degrees(u_min[k]):g}..{math.degrees(u_max[k]):g} deg '
+                                 f'about trim_deg)')
+    source = sec.text('source')
+    sec.done()
+    return TrimSchedule(tuple(v * KT_TO_MPS for v in speeds_kt), tuple(rows), source)
 
 
 #: Plant models a vehicle file can ask for (``vehicle.model``; absent: ``tman``). Every
@@ -182,6 +248,7 @@ def load_vehicle(path: str | os.PathLike) -> VehicleParams:
     return params
 
 
-__all__ = ['VehicleParams', 'DERIVATIVES', 'DERIVATIVE_NAMES', 'PLANT_MODELS', 'load_vehicle',
+__all__ = ['VehicleParams', 'TrimSchedule', 'TRIM_KEYS', 'DERIVATIVES', 'DERIVATIVE_NAMES',
+           'PLANT_MODELS', 'load_vehicle',
            'vehicle_model',
            'vehicle_from_section', 'ConfigError']

@@ -16,6 +16,7 @@ from typing import Sequence
 from heli_common.rotations import euler_rates, wrap_pi
 from heli_common.schema import pd_gains
 from heli_common.state import PHI, PSI, THETA, VD, VE, VN, P, Q, R
+from heli_common.tman import moments_for, trim_offsets
 from heli_common.vehicle import VehicleParams
 
 
@@ -80,12 +81,10 @@ def invert_moments(x: Sequence[float], p_dot: float, q_dot: float, r_dot: float,
     cp, sp = math.cos(psi), math.sin(psi)
     u_b = ct * cp * vn + ct * sp * ve - st * vd
     v_b = (sf * st * cp - cf * sp) * vn + (sf * st * sp + cf * cp) * ve + sf * ct * vd
-    (_, _, _, _, lp, lv, lda, mq, mu, mde, nr, nv, n_p, ndr) = \
-        mapping.derivatives_at(math.sqrt(vn * vn + ve * ve + vd * vd))  # DERIVATIVES order
-    lat = (p_dot - lp * p - lv * v_b) / lda
-    lon = (q_dot - mq * q - mu * u_b) / mde
-    ped = (r_dot - nr * r - nv * v_b - n_p * p) / ndr
-    return lat, lon, ped
+    speed = math.sqrt(vn * vn + ve * ve + vd * vd)
+    der = mapping.derivatives_at(speed)
+    return moments_for(der, p_dot, q_dot, r_dot, p, q, r, u_b, v_b,
+                       trim_offsets(mapping, speed, der))
 
 
 def fast_control(x: Sequence[float], att_c: Sequence[float], collective_c: float,

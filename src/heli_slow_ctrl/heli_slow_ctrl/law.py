@@ -46,8 +46,8 @@ from heli_common.horizon import Horizon, interpolate
 from heli_common.rotations import L_BI, euler_from_L_BI, wrap_pi
 from heli_common.schema import pd_gains
 from heli_common.state import ATT, PHI, POS, PSI, THETA, VEL
-from heli_common.tman import z_trim_accel
-from heli_common.vehicle import XU, YV, ZDC, ZW, VehicleParams
+from heli_common.tman import collective_for, specific_force, trim_offsets
+from heli_common.vehicle import VehicleParams
 
 
 @dataclass(frozen=True)
@@ -221,12 +221,13 @@ def invert(U: Sequence[float], x: Sequence[float], psi_w: float, theta_w: float,
     v_B = L_BI(x[PHI], x[THETA], x[PSI]) @ v_N
     speed = float(np.linalg.norm(v_N))
     der = mapping.derivatives_at(speed)
-    fx, fy = der[XU] * v_B[0], der[YV] * v_B[1]                    # Eq. 26
+    off = trim_offsets(mapping, speed, der)
+    fx, fy, _ = specific_force(mapping, v_B[0], v_B[1], v_B[2], 0.0, speed, der, off)  # Eq. 26
     sgn = 1.0 if Ubar[2] > 0.0 else -1.0                           # sign of U3bar
     r2 = float(Ubar @ Ubar) - fx * fx - fy * fy
     infeasible = r2 < 0.0
     fz = sgn * math.sqrt(max(r2, 0.0))                             # Eq. 15
-    collective = (fz - z_trim_accel(mapping, speed, der) - der[ZW] * v_B[2]) / der[ZDC]  # Eq. 27
+    collective = collective_for(mapping, fz, v_B[2], speed, der, off)  # Eq. 27
     L_pre = _rot2(theta_w) @ _rot3(psi_w)
     a, b, c = L_pre @ Ubar                                         # Eq. 18 before the bank
     zw2 = b * b + c * c - fy * fy
