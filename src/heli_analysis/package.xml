@@ -3,7 +3,7 @@
 <package format="3">
   <name>heli_analysis</name>
   <version>0.2.0</version>
-  <description>ROS-free analysis: the multirate batch simulator, metrics, linearization, the paper studies, the design and robustness studies (Monte Carlo on processes or Dask), plots.</description>
+  <description>ROS-free analysis: the multirate batch simulator, metrics, linearization, the paper studies, the design and robustness studies (Monte Carlo on processes or Dask), trim tables, stability margins at the actuators, plots.</description>
   <maintainer email="dev@heli-fc.invalid">heli-fc developers</maintainer>
   <license>Apache-2.0</license>
 
@@ -13,7 +13,9 @@
   <exec_depend>heli_slow_ctrl</exec_depend>
   <exec_depend>heli_fast_ctrl</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-control</exec_depend>
   <exec_depend>python3-distributed</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>

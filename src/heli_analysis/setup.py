@@ -11,8 +11,8 @@ setup(
         ('share/' + package_name, ['package.xml']),
     ],
     install_requires=[
-        'numpy', 'matplotlib', 'heli_common', 'heli_plant', 'heli_traj', 'heli_slow_ctrl',
-        'heli_fast_ctrl'],
+        'numpy', 'scipy', 'matplotlib', 'control', 'heli_common', 'heli_plant', 'heli_traj',
+        'heli_slow_ctrl', 'heli_fast_ctrl'],
     zip_safe=True,
     maintainer='heli-fc developers',
     maintainer_email='dev@heli-fc.invalid',

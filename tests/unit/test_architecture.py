@@ -23,7 +23,7 @@ COMMON, CORE, PLUMBING, NODE, BRINGUP = range(5)
 ROSDEP = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
           'matplotlib': 'python3-matplotlib', 'mcap': 'python3-mcap',
           'rosbags': 'python3-rosbags', 'distributed': 'python3-distributed',
-          'rclpy': 'rclpy'}
+          'control': 'python3-control', 'rclpy': 'rclpy'}
 STDLIB = set(sys.stdlib_module_names)
 
 

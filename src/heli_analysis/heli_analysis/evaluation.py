@@ -322,6 +322,9 @@ def run_study(name: str, preset: str, out: Path, **options) -> dict:
     if name == 'design':
         from .design import run_design
         data, md, figs = run_design(s)
+    elif name == 'margins':
+        from .margins import study_margins
+        data, md, figs = study_margins(preset)
     elif name == 'robustness':
         from .robustness import study_robustness
         data, md, figs = study_robustness(preset, **options)

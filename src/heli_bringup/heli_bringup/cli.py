@@ -8,7 +8,8 @@
     heli record NEW_BAG [--duration S]
     heli bag recover DAMAGED_BAG NEW_BAG
     heli play BAG [--rate R] [--topics T ...] [--start S] [--loop]
-    heli eval linearize|slalom|separation|migration|all [--preset P] [--out DIR] [--json]
+    heli eval linearize|slalom|separation|migration|all|design|robustness|margins
+              [--preset P] [--out DIR] [--json]
     heli params [NODE] [--preset P]
     heli trim VEHICLE_FILE [--speeds-kt V ...] [--yaml]
     heli bench [--graph | --recording] [--json]
@@ -119,7 +120,8 @@ def cmd_fly(args) -> int:
 
 def cmd_eval(args) -> int:
     from heli_analysis.evaluation import run_eval
-    preset = args.preset or ('default' if args.study in ('design', 'robustness') else 'paper')
+    preset = args.preset or ('default' if args.study in ('design', 'robustness', 'margins')
+                             else 'paper')
     options = {}
     if args.study == 'robustness':
         if args.samples < 1 or (args.workers is not None and args.workers < 1):
@@ -276,10 +278,10 @@ def main(argv: list[str] | None = None) -> int:
     q.set_defaults(func=cmd_bag_recover)
     p = sub.add_parser('eval', help="reproduce the paper's studies")
     p.add_argument('study', choices=('linearize', 'slalom', 'separation', 'migration', 'all',
-                                      'design', 'robustness'))
+                                      'design', 'robustness', 'margins'))
     p.add_argument('--preset', default=None,
                    help="gain preset (default: paper for the paper's studies, default for "
-                        'design and robustness)')
+                        'design, robustness and margins)')
     p.add_argument('--samples', type=int, default=200, help='robustness: Monte Carlo samples')
     p.add_argument('--workers', type=int, default=None,
                    help='robustness: worker processes (default: all cores)')
