@@ -13,3 +13,4 @@ heli_traj:
       speeds_kt: [0.0]
       hold_heading_deg: 0.0
       initial_offset_ned_m: [3.0, -2.0, 1.0]
+      mte: hover                # ADS-33E hover (its stabilised-hover part)

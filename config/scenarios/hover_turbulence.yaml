@@ -15,6 +15,7 @@ heli_traj:
       speeds_kt: [0.0]
       hold_heading_deg: 0.0
       initial_offset_ned_m: [0.0, 0.0, 0.0]
+      mte: hover                # ADS-33E hover (its stabilised-hover part)
       wind:
         steady_ned_mps: [-2.572, 0.0, 0.0]
         turbulence: moderate

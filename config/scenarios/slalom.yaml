@@ -14,3 +14,4 @@ heli_traj:
       speeds_kt: [60.0, 60.0, 60.0, 60.0, 60.0, 60.0, 60.0, 60.0, 60.0, 60.0]
       hold_heading_deg: 0.0
       initial_offset_ned_m: [0.0, 0.0, 0.0]
+      mte: slalom               # ADS-33E slalom

@@ -50,7 +50,9 @@ def test_cli_sim_json_and_outputs(tmp_path, capsys):
 
 def test_cli_reports_divergence(tmp_path, cdir, capsys):
     """A plant with a violently unstable roll mode (Lp = +50 1/s) that the mapping does not
-    know about blows up: one clear line naming the time and the state."""
+    know about blows up: one clear line naming the time and the state (over a ground far
+    below: over the scenario's own ground the flight ends at the ground first, a loss of
+    control, exit 3)."""
     import shutil
 
     import yaml
@@ -59,8 +61,14 @@ def test_cli_reports_divergence(tmp_path, cdir, capsys):
     d = yaml.safe_load(veh.read_text())
     d['heli_plant']['ros__parameters']['vehicle']['derivatives']['Lp']['values'] = [50.0] * 3
     veh.write_text(yaml.safe_dump(d))
-    code = main(['sim', 'hover', '--vehicle', str(veh), '--mapping-vehicle',
-                 str(cdir / 'vehicles' / 'bo105.yaml')])
+    args = ['--vehicle', str(veh), '--mapping-vehicle', str(cdir / 'vehicles' / 'bo105.yaml')]
+    assert main(['sim', 'hover', *args]) == 3
+    assert 'flight ended lost_control' in capsys.readouterr().err
+    scen = yaml.safe_load((cdir / 'scenarios' / 'hover.yaml').read_text())
+    scen['heli_traj']['ros__parameters']['scenario']['ground_alt_m'] = -1.0e7
+    deep = tmp_path / 'hover_deep.yaml'
+    deep.write_text(yaml.safe_dump(scen))
+    code = main(['sim', str(deep), *args])
     err = capsys.readouterr().err
     assert (code == 1 and 'simulation diverged' in err and "at t =" in err
             and 'Traceback' not in err)

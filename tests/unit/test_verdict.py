@@ -86,3 +86,64 @@ def test_bounds_are_data_and_the_exit_codes_cover_every_status():
     table = bounds_table()
     for b in LOSS_OF_CONTROL + DEGRADED:
         assert f'| {b.name} |' in table
+
+
+# ------------------------------------------------------------------ ADS-33E grades
+def _hover_run(offset_m, alt_m=0.0, heading_deg=0.0, psi_c_deg=30.0):
+    """A constructed hover history: the aircraft steady at offset_m along the commanded
+    heading's lateral axis, alt_m above the point, heading_deg off the commanded heading."""
+    from heli_common.state import PSI, D, E, N
+    t = np.arange(0.0, 20.0, 0.1)
+    psi_c = np.full(t.size, np.radians(psi_c_deg))
+    p_c = np.tile([10.0, -5.0, -30.0], (t.size, 1))
+    x = np.zeros((t.size, 12))
+    x[:, N] = p_c[:, 0] - np.sin(psi_c) * offset_m
+    x[:, E] = p_c[:, 1] + np.cos(psi_c) * offset_m
+    x[:, D] = p_c[:, 2] - alt_m
+    x[:, PSI] = psi_c + np.radians(heading_deg)
+    return t, x, p_c, psi_c
+
+
+@pytest.mark.parametrize('offset_ft, alt_ft, heading_deg, grade', [
+    (2.9, 1.9, 4.9, 'desired'),
+    (3.1, 0.0, 0.0, 'adequate'),
+    (0.0, 3.9, 0.0, 'adequate'),
+    (0.0, 0.0, 9.0, 'adequate'),
+    (6.1, 0.0, 0.0, 'inadequate'),
+    (0.0, -4.1, 0.0, 'inadequate'),
+    (0.0, 0.0, -10.5, 'inadequate'),
+])
+def test_ads33e_hover_grades(offset_ft, alt_ft, heading_deg, grade):
+    """Hover: +/-3 ft (6) horizontal, +/-2 ft (4) altitude, +/-5 deg (10) heading; the
+    position in the commanded heading's frame."""
+    from heli_analysis.verdict import mte_performance
+    t, x, p_c, psi_c = _hover_run(offset_ft * 0.3048, alt_ft * 0.3048, heading_deg)
+    m = mte_performance('hover', t, x, p_c, psi_c, 5.0)
+    assert m['mte'] == 'hover' and m['mte_performance'] == grade, m['mte_detail']
+
+
+@pytest.mark.parametrize('speed_kt, alt_ft, grade', [
+    (61.0, 95.0, 'desired'), (59.0, 95.0, 'adequate'), (39.0, 95.0, 'inadequate'),
+    (61.0, 101.0, 'inadequate')])
+def test_ads33e_slalom_grades(speed_kt, alt_ft, grade):
+    """Slalom: airspeed at least 60 kt (40), below 100 ft above the ground; airspeed against
+    the steady wind."""
+    from heli_analysis.verdict import mte_performance
+    from heli_common.state import VN, D
+    t = np.arange(0.0, 20.0, 0.1)
+    x = np.zeros((t.size, 12))
+    wind = (-3.0, 0.0, 0.0)
+    x[:, VN] = speed_kt * 1852.0 / 3600.0 + wind[0]
+    x[:, D] = -(alt_ft * 0.3048 + 2.0)
+    p_c, psi_c = x[:, 0:3].copy(), np.zeros(t.size)
+    m = mte_performance('slalom', t, x, p_c, psi_c, 5.0, ground_alt_m=2.0, wind_N=wind)
+    assert m['mte_performance'] == grade, m['mte_detail']
+
+
+def test_mte_kinds_are_the_standards():
+    from heli_analysis.verdict import MTE_STANDARDS, mte_performance
+    from heli_common.scenario import MTE_KINDS
+    assert set(MTE_KINDS) == set(MTE_STANDARDS)
+    with pytest.raises(ValueError, match='unknown task element'):
+        mte_performance('quickstop', np.zeros(1), np.zeros((1, 12)), np.zeros((1, 3)),
+                        np.zeros(1), 0.0)

@@ -1,6 +1,8 @@
 """Metrics of a simulated flight (the keys of ``heli sim``), after the settling time."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from heli_common.state import D, euler, position, velocity
@@ -8,7 +10,7 @@ from heli_common.units import MPS_TO_KT
 from heli_fast_ctrl.law import carried_command
 from heli_traj.smoother import Path
 
-from .verdict import assess
+from .verdict import assess, mte_performance
 
 METRIC_KEYS = ('pos_err_max_m', 'alt_err_max_m', 'airspeed_err_max_kt', 'roll_err_max_deg',
                'pitch_err_max_deg', 'yaw_err_max_deg', 'saturated_fraction', 'sim_time_s',
@@ -22,7 +24,9 @@ def wrap_pi_array(a: np.ndarray) -> np.ndarray:
 
 def compute_metrics(t: np.ndarray, x: np.ndarray, att_cmd: np.ndarray, saturated: np.ndarray,
                     path: Path, settle_time_s: float, sim_time_s: float,
-                    wall_time_s: float, ground_alt_m: float | None = 0.0) -> dict:
+                    wall_time_s: float, ground_alt_m: float | None = 0.0,
+                    ground_clearance_m: float = 0.0, ended: str | None = None,
+                    mte: str | None = None, wind_N=(0.0, 0.0, 0.0)) -> dict:
     """The metrics of a run.
 
     t (n,) [s]; x (n, 13) or (n, 12) states (heli_common.state: the batch simulator's
@@ -33,11 +37,24 @@ def compute_metrics(t: np.ndarray, x: np.ndarray, att_cmd: np.ndarray, saturated
     (the paper's Fig. 3 measure; held between slow ticks in the paper's design).
     saturated_fraction counts plant steps with any control clipped, over the whole run.
     ``status``, ``status_time_s``, ``status_reason``: the flight's verdict
-    (heli_analysis.verdict, against the commanded path; ground at ground_alt_m [m, up]).
+    (heli_analysis.verdict, against the commanded path; ground at ground_alt_m [m, up],
+    touched ground_clearance_m [m] below the cg; ended: 'ground_contact' when the
+    simulator stopped the flight there, at sim_time_s). With ``mte`` (an ADS-33E task
+    element, heli_analysis.verdict.MTE_STANDARDS; wind_N the steady wind [m/s; NED]) also
+    ``mte``, ``mte_performance`` (desired, adequate, inadequate) and ``mte_detail``.
     """
     keep = t >= settle_time_s
-    if not np.any(keep):
+    if not np.any(keep) and ended is None:
         raise ValueError(f'no samples after the settling time {settle_time_s} s')
+    p_all, v_all, _, psi_all = path.sample_many(t)
+    verdict = assess(t, x, p_all, v_all, saturated, settle_time_s, ground_alt_m, ended,
+                     sim_time_s if ended else None, ground_clearance_m)
+    if not np.any(keep):  # ended before the settling time: a verdict, no tracking figures
+        return {**{k: math.nan for k in METRIC_KEYS[:6]},
+                'saturated_fraction': float(np.mean(np.any(saturated, axis=1))),
+                'sim_time_s': float(sim_time_s), 'wall_time_s': float(wall_time_s),
+                'real_time_factor': float(sim_time_s / wall_time_s) if wall_time_s > 0
+                else float('inf'), **verdict.as_metrics()}
     tk, xk = t[keep], x[keep]
     p_c, v_c, _, _ = path.sample_many(tk)
     pos_err = np.linalg.norm(position(xk) - p_c, axis=1)
@@ -45,8 +62,6 @@ def compute_metrics(t: np.ndarray, x: np.ndarray, att_cmd: np.ndarray, saturated
     spd_err = np.abs(np.linalg.norm(velocity(xk), axis=1) - np.linalg.norm(v_c, axis=1))
     att_err = np.abs(wrap_pi_array(euler(xk) - att_cmd[keep]))
     att_max = np.degrees(att_err.max(axis=0))
-    p_all, v_all, _, _ = path.sample_many(t)
-    verdict = assess(t, x, p_all, v_all, saturated, settle_time_s, ground_alt_m)
     return {
         'pos_err_max_m': float(pos_err.max()),
         'alt_err_max_m': float(alt_err.max()),
@@ -59,6 +74,8 @@ def compute_metrics(t: np.ndarray, x: np.ndarray, att_cmd: np.ndarray, saturated
         'wall_time_s': float(wall_time_s),
         'real_time_factor': float(sim_time_s / wall_time_s) if wall_time_s > 0 else float('inf'),
         **verdict.as_metrics(),
+        **(mte_performance(mte, t, x, p_all, psi_all, settle_time_s, ground_alt_m or 0.0, wind_N)
+           if mte else {}),
     }
 
 

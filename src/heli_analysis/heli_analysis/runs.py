@@ -34,7 +34,8 @@ def run_batch(settings: Settings) -> tuple[SimResult, dict[str, float]]:
     res = simulate(settings)
     sc = settings.scenario
     metrics = compute_metrics(res.t, res.x, res.att_cmd, res.saturated, path_of(sc),
-                              sc.settle_time_s, res.t_final, res.wall_time_s)
+                              sc.settle_time_s, res.t_final, res.wall_time_s, sc.ground_alt_m,
+                              res.ground_clearance_m, res.ended, sc.mte, sc.wind.steady_N)
     return res, metrics
 
 

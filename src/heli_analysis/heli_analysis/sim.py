@@ -10,7 +10,9 @@ At each plant tick t (in this order, as the lockstep ROS graph runs them):
 4. plant: actuators move toward the latest fast command, the wind (steady plus Dryden
    gusts) is drawn for the step, RK4 from t to t + dt. With ``air_data: measured`` the
    controllers' wind at t + dt is the wind of that step (what /heli/air_data carries);
-   else the scenario's steady wind.
+   else the scenario's steady wind;
+5. the ground: the flight ends after the step that touches it (the scenario's ground
+   level; ``SimResult.ended`` 'ground_contact', ``t_final`` the time of contact).
 
 Plain Python; the turbulence is seeded: the same settings give the same result bit
 for bit.
@@ -42,7 +44,9 @@ class SimResult:
     carried forward to the last fast tick; held, in the paper's design) [rad]; collective_cmd (n,)
     [rad]; U (n, 3) slow pseudo-control [m/s^2; NED]; saturated (n, 4) travel or rate
     clip per control; infeasible (n,) inverse kinematics infeasible; x_final (13,) state
-    at t_end; wall_time_s [s] of the loop.
+    at t_end; wall_time_s [s] of the loop; ended: 'ground_contact' when the flight ended
+    at the ground (at t_final), else None; ground_clearance_m: the plant's cg height above
+    its skids [m] (what the verdict's ground check needs).
     """
 
     t: np.ndarray
@@ -57,6 +61,8 @@ class SimResult:
     x_final: np.ndarray
     t_final: float
     wall_time_s: float
+    ended: str | None = None
+    ground_clearance_m: float = 0.0
 
 
 def simulate(settings: Settings, duration_s: float | None = None) -> SimResult:
@@ -79,6 +85,8 @@ def simulate(settings: Settings, duration_s: float | None = None) -> SimResult:
     horizon = cmd = None
     integral = (0.0, 0.0, 0.0)
     slow_dt = r.slow_ns * 1e-9
+    ground = settings.scenario.ground_alt_m
+    ended, t_final = None, n_steps * dt
     T, X, UC, UA, AC, CC, UU, SAT, DEG = ([] for _ in range(9))
     wall0 = time.perf_counter()
     for k in range(n_steps):
@@ -110,8 +118,12 @@ def simulate(settings: Settings, duration_s: float | None = None) -> SimResult:
         u_act = act.u
         UA.append(u_act)
         SAT.append(tuple(a or b for a, b in zip(act.travel, act.rate)))
+        if plant.on_ground(ground):
+            ended, t_final = 'ground_contact', (k + 1) * dt
+            break
     wall = time.perf_counter() - wall0
     return SimResult(np.array(T), np.array(X), np.array(UC).reshape(-1, CONTROL_SIZE),
                      np.array(UA).reshape(-1, CONTROL_SIZE), np.array(AC), np.array(CC),
                      np.array(UU), np.array(SAT, dtype=bool).reshape(-1, CONTROL_SIZE),
-                     np.array(DEG, dtype=bool), np.array(x), n_steps * dt, wall)
+                     np.array(DEG, dtype=bool), np.array(x), t_final, wall, ended,
+                     plant.ground_clearance_m)

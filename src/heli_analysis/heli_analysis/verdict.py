@@ -80,13 +80,15 @@ def _first(mask: np.ndarray) -> int | None:
 
 def assess(t: np.ndarray, x: np.ndarray, p_c: np.ndarray, v_c: np.ndarray,
            saturated: np.ndarray, settle_time_s: float, ground_alt_m: float | None = 0.0,
-           ended: str | None = None, ended_at_s: float | None = None) -> Verdict:
+           ended: str | None = None, ended_at_s: float | None = None,
+           ground_clearance_m: float = 0.0) -> Verdict:
     """The verdict of a flight.
 
     t (n,) [s]; x (n, >= 12) states [SI; NED/FRD]; p_c, v_c (n, 3) the commanded path at
     t [m, m/s; NED]; saturated (n, 4) bool; settle_time_s [s]; ground_alt_m: the ground
-    level, altitude up [m] (None: no ground); ended: 'diverged' or 'ground_contact' when
-    the simulator ended the flight early, at ended_at_s [s].
+    level, altitude up [m] (None: no ground), touched when the cg is within
+    ground_clearance_m cos(phi) cos(theta) of it (the skids); ended: 'diverged' or
+    'ground_contact' when the simulator ended the flight early, at ended_at_s [s].
     """
     if ended == 'diverged':
         return Verdict('diverged', ended_at_s, 'the state went non-finite')
@@ -108,7 +110,8 @@ def assess(t: np.ndarray, x: np.ndarray, p_c: np.ndarray, v_c: np.ndarray,
             events.append((t[k], 'lost_control', f'{b.name} {shown:.4g} {unit} beyond '
                            f'{lim:.3g} {unit} at t = {t[k]:.3f} s'))
     if ground_alt_m is not None:
-        k = _first(-x[:, POS][:, 2] <= ground_alt_m)
+        clearance = ground_clearance_m * np.cos(att[:, 0]) * np.cos(att[:, 1])
+        k = _first(-x[:, POS][:, 2] - clearance <= ground_alt_m)
         if k is not None:
             events.append((t[k], 'ground_contact', f'at the ground ({ground_alt_m:g} m) at '
                            f't = {t[k]:.3f} s'))
@@ -142,3 +145,75 @@ def bounds_table() -> str:
             rows.append(f'| {status} | {b.name} | {b.quantity} | {lim} | '
                         f'{"the settling time" if b.after_settle else "the start"} |')
     return '\n'.join(rows) + '\n'
+
+
+# ------------------------------------------------------------------ ADS-33E task elements
+@dataclass(frozen=True)
+class MteBound:
+    """One performance standard of an ADS-33E mission task element: ``name``, the
+    ``quantity`` measured, its ``desired`` and ``adequate`` limits [SI, ``unit``], and
+    whether the limit is an upper bound (``upper``) or a lower one."""
+
+    name: str
+    quantity: str
+    desired: float
+    adequate: float
+    unit: str
+    upper: bool = True
+
+
+FT = 0.3048
+KT = 1852.0 / 3600.0
+#: The performance standards, from the settling time on, per task element (scenario key
+#: ``mte``). ADS-33E-PRF (2000), Scout/Attack, good visual environment, AS RECALLED (not
+#: re-read from the document for this table: check before relying on a digit): hover
+#: 3.11.1 (the stabilised-hover part; the deceleration into it is not flown here),
+#: slalom 3.11.9 (the gates' lateral standard needs the course geometry and is not checked).
+MTE_STANDARDS = {
+    'hover': (MteBound('horizontal position', 'max(|longitudinal|, |lateral|) error in the '
+                       'heading frame', 3 * FT, 6 * FT, 'm'),
+              MteBound('altitude', '|altitude error|', 2 * FT, 4 * FT, 'm'),
+              MteBound('heading', '|heading error|', math.radians(5.0), math.radians(10.0),
+                       'rad')),
+    'slalom': (MteBound('airspeed', 'airspeed', 60 * KT, 40 * KT, 'm/s', upper=False),
+               MteBound('altitude', 'altitude above the ground', 100 * FT, 100 * FT, 'm')),
+}
+MTE_GRADES = ('desired', 'adequate', 'inadequate')
+
+
+def mte_performance(kind: str, t: np.ndarray, x: np.ndarray, p_c: np.ndarray,
+                    psi_c: np.ndarray, settle_time_s: float, ground_alt_m: float = 0.0,
+                    wind_N=(0.0, 0.0, 0.0)) -> dict:
+    """The ADS-33E grade of a flown task element ``kind`` (MTE_STANDARDS): t (n,) [s]; x
+    (n, >= 12) [SI; NED/FRD]; p_c (n, 3) the commanded path [m; NED]; psi_c (n,) its
+    heading [rad]; settle_time_s [s]; ground_alt_m [m, up]; wind_N the steady wind [m/s;
+    NED] (airspeed = |v - wind|). Returns {'mte', 'mte_performance' (MTE_GRADES),
+    'mte_detail': each bound's measured worst value against its limits}."""
+    if kind not in MTE_STANDARDS:
+        raise ValueError(f'unknown task element {kind!r} (known: {sorted(MTE_STANDARDS)})')
+    k = t >= settle_time_s
+    x, p_c, psi_c = x[k], p_c[k], psi_c[k]
+    err = x[:, POS] - p_c
+    c, s = np.cos(psi_c), np.sin(psi_c)
+    lon, lat = c * err[:, 0] + s * err[:, 1], -s * err[:, 0] + c * err[:, 1]
+    values = {'horizontal position': float(np.max(np.maximum(np.abs(lon), np.abs(lat)))),
+              'altitude': float(np.max(np.abs(err[:, 2]))),
+              'heading': float(np.max(np.abs(np.pi - np.mod(np.pi - (x[:, ATT][:, 2] - psi_c),
+                                                              2.0 * np.pi)))),
+              'airspeed': float(np.min(np.linalg.norm(x[:, VEL] - np.asarray(wind_N), axis=1)))}
+    if kind == 'slalom':
+        values['altitude'] = float(np.max(-x[:, POS][:, 2] - ground_alt_m))
+    grade, detail = 0, []
+    for b in MTE_STANDARDS[kind]:
+        v = values[b.name]
+        ok_d = v <= b.desired if b.upper else v >= b.desired
+        ok_a = v <= b.adequate if b.upper else v >= b.adequate
+        g = 0 if ok_d else 1 if ok_a else 2
+        grade = max(grade, g)
+        conv = math.degrees if b.unit == 'rad' else (
+            (lambda q: q / KT) if b.unit == 'm/s' else (lambda q: q / FT))
+        unit = {'rad': 'deg', 'm/s': 'kt', 'm': 'ft'}[b.unit]
+        detail.append(f'{b.name} {conv(v):.4g} {unit} ({MTE_GRADES[g]}; '
+                      f'{"<=" if b.upper else ">="} {conv(b.desired):g} / '
+                      f'{conv(b.adequate):g} {unit})')
+    return {'mte': kind, 'mte_performance': MTE_GRADES[grade], 'mte_detail': '; '.join(detail)}

@@ -284,6 +284,9 @@ def run_graph(scenario: str, preset: str = 'default', vehicle: str | None = None
         bag.set_run_info({
             'scenario': sc.name, 'scenario_file': str(sc.source),
             'settle_time_s': repr(sc.settle_time_s),
+            'ground_alt_m': repr(sc.ground_alt_m),
+            'ground_clearance_m': repr(ground_clearance(settings)),
+            'mte': sc.mte or '', 'steady_wind_ned_mps': json.dumps(list(sc.wind.steady_N)),
             'preset': settings.preset, 'vehicle': settings.plant.name,
             'mapping_vehicle': settings.mapping.name, 'air_data': settings.air_data,
             'control_limits_rad': json.dumps([list(settings.plant.u_min),
@@ -301,8 +304,14 @@ def run_graph(scenario: str, preset: str = 'default', vehicle: str | None = None
             bag.close()
     sc = settings.scenario
     metrics = compute_metrics(res.t, res.x, res.att_cmd, res.saturated, path_of(sc),
-                              sc.settle_time_s, res.t_final, res.wall_time_s)
+                              sc.settle_time_s, res.t_final, res.wall_time_s, sc.ground_alt_m,
+                              ground_clearance(settings), None, sc.mte, sc.wind.steady_N)
     return res, metrics, settings
+
+
+def ground_clearance(settings) -> float:
+    """The plant's cg height above its skids [m] (heli_plant.model.SimulatedPlant)."""
+    return 0.0 if settings.rotor is None else settings.rotor.skid_height_m
 
 
 def _spin_until(executor, done, timeout_s: float, what: str, progress):

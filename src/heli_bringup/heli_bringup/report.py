@@ -147,7 +147,11 @@ def report(path: Path, out_dir: Path | None = None) -> dict:
         raise BagError(f'{bag}: the run ends at {run.t[-1]:.2f} s, before the settling time '
                        f'{settle} s: no metrics')
     m = compute_metrics(run.t, run.x, run.att_cmd, run.saturated, rp, settle, sim_time,
-                        wall if wall == wall else 1.0)
+                        wall if wall == wall else 1.0,
+                        float(run.custom.get('ground_alt_m', 0.0)),
+                        float(run.custom.get('ground_clearance_m', 0.0)), None,
+                        run.custom.get('mte') or None,
+                        json.loads(run.custom.get('steady_wind_ned_mps', '[0, 0, 0]')))
     if wall != wall:  # not recorded (a recovered bag): no wall time, no real-time factor
         del m['wall_time_s'], m['real_time_factor']
     p_c, v_c, _, _ = rp.sample_many(run.t)

@@ -16,6 +16,10 @@ of lists)::
           speeds_kt: [...]          # speed at each waypoint [kt]
           hold_heading_deg: 0.0     # heading of a single-waypoint (hover) path
           initial_offset_ned_m: [0.0, 0.0, 0.0]   # start position minus path start [m; NED]
+          ground_alt_m: 0.0         # optional (default 0): ground level, altitude up [m];
+                                    # the flight ends where the aircraft touches it
+          mte: hover                # optional: the ADS-33E task element it is (MTE_KINDS):
+                                    # the verdict grades desired / adequate performance
           manoeuvre:                # optional: one shaped manoeuvre from the single waypoint
             kind: reposition        # reposition (hover, speed 0) or turn (speed > 0)
             start_s: 2.0            # when it starts [s]
@@ -85,10 +89,17 @@ class Manoeuvre:
     ramp_time_s: float = 0.0
 
 
+#: ADS-33E mission task elements a scenario can declare (``mte``; their performance
+#: standards: heli_analysis.verdict.MTE_STANDARDS).
+MTE_KINDS = ('hover', 'slalom')
+
+
 @dataclass(frozen=True)
 class Scenario:
     """name; description; duration_s [s]; settle_time_s [s]; waypoints_N ((k,3) [m; NED]);
-    speeds_mps ((k,) [m/s]); hold_heading [rad]; initial_offset_N ((3,) [m; NED]); source file."""
+    speeds_mps ((k,) [m/s]); hold_heading [rad]; initial_offset_N ((3,) [m; NED]); source file;
+    manoeuvre; wind; ground_alt_m: ground level, altitude up [m] (the flight ends there);
+    mte: the ADS-33E mission task element the scenario flies (MTE_KINDS) or None."""
 
     name: str
     description: str
@@ -101,6 +112,8 @@ class Scenario:
     source: str
     manoeuvre: Manoeuvre | None = None
     wind: WindParams = WindParams()
+    ground_alt_m: float = 0.0
+    mte: str | None = None
 
 
 def load_scenario(path: str | os.PathLike) -> Scenario:
@@ -123,6 +136,12 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
         raise s.error('speeds_kt', 'must all be > 0 when there is more than one waypoint')
     heading = math.radians(s.number('hold_heading_deg'))
     offset = s.numbers('initial_offset_ned_m', length=3)
+    ground = s.number('ground_alt_m') if s.has('ground_alt_m') else 0.0
+    mte = s.text('mte', choices=MTE_KINDS) if s.has('mte') else None
+    if min(alt) <= ground:
+        key = 'ground_alt_m' if s.has('ground_alt_m') else 'waypoints_alt_m'
+        raise s.error(key, f'every waypoint must be above the ground, got ground {ground} m '
+                           f'and a waypoint at {min(alt)} m')
     for i in range(1, k):
         if math.dist((n[i - 1], e[i - 1], alt[i - 1]), (n[i], e[i], alt[i])) < 1e-6:
             raise s.error('waypoints_n_m', f'waypoints {i - 1} and {i} coincide (consecutive '
@@ -144,6 +163,9 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
                               else 0.0)
         if manoeuvre.ramp_time_s > 0.5 * manoeuvre.move_time_s:
             raise m.error('ramp_time_s', 'must be at most move_time_s / 2')
+        if alt[0] - manoeuvre.move_N[2] <= ground:
+            raise m.error('move_ned_m', f'ends at {alt[0] - manoeuvre.move_N[2]:g} m, '
+                                        f'at or below the ground ({ground:g} m)')
         m.done()
     wind = WindParams()
     if s.has('wind'):
@@ -161,7 +183,7 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
     scenario = Scenario(name, description, duration, settle,
                         tuple((a, b, -c) for a, b, c in zip(n, e, alt)),
                         tuple(v * KT_TO_MPS for v in speeds_kt), heading, offset, path,
-                        manoeuvre, wind)
+                        manoeuvre, wind, ground, mte)
     return scenario
 
 

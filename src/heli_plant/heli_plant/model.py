@@ -15,7 +15,7 @@ import numpy as np
 
 from heli_common.config import ConfigError
 from heli_common.scenario import Scenario
-from heli_common.state import COL, CONTROL_NAMES, CONTROL_SIZE, DC_EFF, POS, STATE_NAMES, VEL
+from heli_common.state import COL, CONTROL_NAMES, CONTROL_SIZE, DC_EFF, POS, STATE_NAMES, VEL, D
 from heli_common.tman import derivatives, trim_level
 from heli_common.vehicle import VehicleParams, load_vehicle, vehicle_model
 from heli_traj.smoother import path_of
@@ -167,6 +167,7 @@ class SimulatedPlant:
             x0, u0 = initial_state(scenario, vehicle)
             self.x = x0.tolist()
             self.u_act = tuple(u0.tolist())
+            self._check_start(scenario)
             return
         s0, speed, heading = path_start(scenario)
         wind = np.asarray(scenario.wind.steady_N, dtype=float)
@@ -188,6 +189,28 @@ class SimulatedPlant:
         self.servo_rate = (0.0,) * len(self.u_act)
         self.delay = rotor.Delay.from_seconds(rotor_params.delay_s, dt, self.u_act)
         self.x = rotor.state13(self.x_ext, self.u_act)
+        self._check_start(scenario)
+
+    def _check_start(self, scenario: Scenario) -> None:
+        if self.on_ground(scenario.ground_alt_m):
+            raise ConfigError(
+                f'{scenario.source}: scenario.initial_offset_ned_m: the aircraft starts at '
+                f'{-self.x[D]:.2f} m, touching the ground (ground_alt_m '
+                f'{scenario.ground_alt_m:g} m, cg {self.ground_clearance_m:g} m above the '
+                'skids)')
+
+    @property
+    def ground_clearance_m(self) -> float:
+        """Height of the cg above the skids in level attitude [m] (the rotor model's skid
+        height; 0 for the TMAN model: its cg touches)."""
+        return 0.0 if self.rotor is None else self.rotor.skid_height_m
+
+    def on_ground(self, ground_alt_m: float) -> bool:
+        """True when the aircraft touches the ground at ground_alt_m [m, up]: the skids
+        (ground_clearance_m below the cg along body z) at or below it."""
+        if self.rotor is None:
+            return bool(-self.x[D] <= ground_alt_m)
+        return rotor.ground_contact(self.x_ext, ground_alt_m, self.rotor)
 
     def step(self, t: float, u_cmd, wind=(0.0, 0.0, 0.0)) -> ActuatorResult:
         """One plant period from t [s]: the command u_cmd [rad] held, the wind [m/s; NED]
