@@ -13,6 +13,15 @@
 # (The paper's gains put the four-pole chain at +/-2j and -2, -2: undamped.) Chosen by a
 # sweep of the five design numbers against the full closed loop at hover, 60, 100, 150
 # and 200 kt and the Monte Carlo plant errors (see `heli eval design`, `robustness`).
+#
+# Issue 11 retuned the attitude loop per axis (axes: below; gains: stays the shared pair
+# of the composite design, the yaw axis keeps it) from the margins at the actuators on the
+# rotor plant (`heli eval margins`): with the shared kd = 7.8 below the mapping's roll
+# damping |Lp| = 9.24, the inversion is a positive rate feedback at the lateral cyclic
+# (PM 35-40 deg); the pitch loop crossed over at 5-7 rad/s, into the flapping, servo and
+# delay lags (PM 22-40 deg). Roll (kp 30, kd 11: zeta 1.0, 5.5 rad/s) and pitch (kp 14,
+# kd 6.3: zeta 0.84, 3.7 rad/s) give >= 45 deg and >= 6 dB at every actuator at 0, 60,
+# 100 and 150 kt; the price is the rotor-plant slalom's pitch error (1.6 -> 2.4 deg).
 heli_slow_ctrl:
   ros__parameters:
     gains:                       # mode selects the form in force; the others are the
@@ -43,3 +52,7 @@ heli_fast_ctrl:
       poles: [-3.9, 2.9076451]
       zeta: 0.801709183
       omega_n: 4.86460687
+    axes:                        # per-axis attitude gains [roll, pitch, yaw], in force
+      enabled: true
+      kp: [30.0, 14.0, 23.6644]
+      kd: [11.0, 6.3, 7.8]

@@ -30,3 +30,7 @@ heli_fast_ctrl:
       kd: 4.0
       zeta: 0.707106781
       omega_n: 2.82842712
+    axes:                        # per-axis attitude gains (not in the paper): off
+      enabled: false
+      kp: [8.0, 8.0, 8.0]
+      kd: [4.0, 4.0, 4.0]

@@ -216,3 +216,14 @@ def test_each_parameter_is_declared_once_with_a_unit_and_a_range():
     for node in schema.NODES:
         for preset in ('default', 'paper'):
             assert set(load_node_parameters(node, preset)) == set(schema.params_of(node))
+
+
+@pytest.mark.parametrize('value, what', [([30.0, 14.0], 'expected 3 numbers'),
+                                         ([30.0, 0.0, 23.0], 'must be > 0'),
+                                         ([30.0, -1.0, 23.0], 'must be > 0')])
+def test_per_axis_gains_are_checked(value, what):
+    from heli_common import schema
+    values = dict(schema.load_node_parameters('heli_fast_ctrl', 'default'))
+    values['axes.kd'] = value
+    with pytest.raises(ConfigError, match=f'axes.kd: {what}'):
+        schema.validate('heli_fast_ctrl', values, 'test')

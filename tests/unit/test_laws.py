@@ -165,3 +165,32 @@ def test_vertical_climb_uses_commanded_heading(bo105):
     assert (psi_w, theta_w) == (1.2, 0.0)
     cmd = slow_control(x, (0.0, 0.0, -1.0), (0.0, 0.0, -5.0), (0, 0, 0), 1.2, GAINS, bo105)
     assert cmd.attitude[2] == pytest.approx(1.2) and abs(cmd.attitude[0]) < 1e-12
+
+
+@pytest.mark.parametrize('seed', range(20))
+def test_per_axis_gains_act_on_their_own_axis(seed):
+    """With per-axis gains each Euler acceleration uses its axis's pair; equal pairs give
+    the shared law exactly."""
+    rng = np.random.default_rng(4000 + seed)
+    x = _random_state(rng)
+    att_c = (rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), rng.uniform(-3.0, 3.0))
+    rate_c, acc_c = tuple(rng.normal(0, 0.2, 3)), tuple(rng.normal(0, 0.5, 3))
+    shared = pseudo_controls(x, att_c, FastGains(20.0, 7.0), rate_c, acc_c)
+    same = pseudo_controls(x, att_c, FastGains(1.0, 1.0, (20.0,) * 3, (7.0,) * 3), rate_c, acc_c)
+    assert same == shared
+    kp, kd = (30.0, 14.0, 23.0), (11.0, 6.0, 7.8)
+    mixed = pseudo_controls(x, att_c, FastGains(20.0, 7.0, kp, kd), rate_c, acc_c)
+    for i in range(3):
+        alone = pseudo_controls(x, att_c, FastGains(kp[i], kd[i]), rate_c, acc_c)
+        assert mixed[i] == alone[i]
+
+
+def test_per_axis_gains_from_parameters():
+    from heli_common.schema import load_node_parameters
+    values = dict(load_node_parameters('heli_fast_ctrl', 'default'))
+    values.update({'axes.enabled': True, 'axes.kp': (30.0, 14.0, 23.0),
+                   'axes.kd': (11.0, 6.0, 7.8)})
+    g = FastGains.from_parameters(values)
+    assert g.kp_axes == (30.0, 14.0, 23.0) and g.kd_axes == (11.0, 6.0, 7.8)
+    values['axes.enabled'] = False
+    assert FastGains.from_parameters(values).kp_axes is None

@@ -208,6 +208,14 @@ PARAMS: tuple[Param, ...] = tuple([
     Param('priority.total_mps2', 'double', 'm/s^2', 'limit of feedback plus feed-forward '
           '(>= the feedback limit)', _SLOW, PRESET, lo=0.0, lo_open=True, hi=100.0),
     *_gains('heli_fast_ctrl', 'fast (attitude) loop'),
+    Param('axes.enabled', 'bool', '-', 'per-axis attitude gains: roll, pitch and yaw pairs of '
+          'their own (axes.kp, axes.kd) instead of gains.*', ('heli_fast_ctrl',), PRESET),
+    Param('axes.kp', 'double_array', '1/s^2', 'per-axis proportional gains [roll, pitch, '
+          'yaw] (axes.enabled)', ('heli_fast_ctrl',), PRESET, length=3, lo=0.0, lo_open=True,
+          hi=1e4),
+    Param('axes.kd', 'double_array', '1/s', 'per-axis derivative gains [roll, pitch, yaw] '
+          '(axes.enabled)', ('heli_fast_ctrl',), PRESET, length=3, lo=0.0, lo_open=True,
+          hi=1e3),
 ])
 
 

@@ -22,16 +22,25 @@ from heli_common.vehicle import VehicleParams
 
 @dataclass(frozen=True)
 class FastGains:
-    """kp [1/s^2], kd [1/s]: s^2 + kd s + kp on each Euler error (Eq. 25)."""
+    """kp [1/s^2], kd [1/s]: s^2 + kd s + kp on each Euler error (Eq. 25); or, with
+    kp_axes and kd_axes (roll, pitch, yaw) [1/s^2, 1/s], a pair per axis (not in the
+    paper: the roll axis has far more natural damping than the others, and a shared kd
+    below the mapping's |Lp| makes the inversion a positive rate feedback at the
+    actuator, see ``heli eval margins``)."""
 
     kp: float
     kd: float
+    kp_axes: tuple[float, float, float] | None = None
+    kd_axes: tuple[float, float, float] | None = None
 
     @classmethod
     def from_parameters(cls, values: dict) -> 'FastGains':
         """From the heli_fast_ctrl parameter values, checked by heli_common.schema (where
         every range and rule is written)."""
-        return cls(*pd_gains(values, 'heli_fast_ctrl'))
+        kp, kd = pd_gains(values, 'heli_fast_ctrl')
+        if values['axes.enabled']:
+            return cls(kp, kd, tuple(values['axes.kp']), tuple(values['axes.kd']))
+        return cls(kp, kd)
 
 
 def pseudo_controls(x: Sequence[float], att_c: Sequence[float], gains: FastGains,
@@ -45,6 +54,11 @@ def pseudo_controls(x: Sequence[float], att_c: Sequence[float], gains: FastGains
     """
     phi, theta, psi, p, q, r = x[PHI], x[THETA], x[PSI], x[P], x[Q], x[R]
     phi_dot, theta_dot, psi_dot = euler_rates(phi, theta, p, q, r)
+    if gains.kp_axes is not None:
+        (k1, k2, k3), (d1, d2, d3) = gains.kp_axes, gains.kd_axes
+        return (att_acc_c[0] - k1 * (phi - att_c[0]) - d1 * (phi_dot - att_rate_c[0]),
+                att_acc_c[1] - k2 * (theta - att_c[1]) - d2 * (theta_dot - att_rate_c[1]),
+                att_acc_c[2] - k3 * wrap_pi(psi - att_c[2]) - d3 * (psi_dot - att_rate_c[2]))
     kp, kd = gains.kp, gains.kd
     u4 = att_acc_c[0] - kp * (phi - att_c[0]) - kd * (phi_dot - att_rate_c[0])
     u5 = att_acc_c[1] - kp * (theta - att_c[1]) - kd * (theta_dot - att_rate_c[1])
