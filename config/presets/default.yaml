@@ -19,9 +19,10 @@
 # rotor plant (`heli eval margins`): with the shared kd = 7.8 below the mapping's roll
 # damping |Lp| = 9.24, the inversion is a positive rate feedback at the lateral cyclic
 # (PM 35-40 deg); the pitch loop crossed over at 5-7 rad/s, into the flapping, servo and
-# delay lags (PM 22-40 deg). Roll (kp 30, kd 11: zeta 1.0, 5.5 rad/s) and pitch (kp 14,
-# kd 6.3: zeta 0.84, 3.7 rad/s) give >= 45 deg and >= 6 dB at every actuator at 0, 60,
-# 100 and 150 kt; the price is the rotor-plant slalom's pitch error (1.6 -> 2.4 deg).
+# delay lags (PM 22-40 deg). Roll (kp 30, kd 11: zeta 1.0, 5.5 rad/s) and pitch (kp 16,
+# kd 6.5: zeta 0.81, 4.0 rad/s), with the rotor vehicle's cyclic cross-coupling in the
+# mapping, give >= 45 deg and >= 6 dB at every actuator at 0, 60, 100 and 150 kt (the
+# longitudinal loop at 150 kt binds: pitch kp 18 gives 44 deg there).
 heli_slow_ctrl:
   ros__parameters:
     gains:                       # mode selects the form in force; the others are the
@@ -54,5 +55,5 @@ heli_fast_ctrl:
       omega_n: 4.86460687
     axes:                        # per-axis attitude gains [roll, pitch, yaw], in force
       enabled: true
-      kp: [30.0, 14.0, 23.6644]
-      kd: [11.0, 6.3, 7.8]
+      kp: [30.0, 16.0, 23.6644]
+      kd: [11.0, 6.5, 7.8]

@@ -80,6 +80,17 @@ heli_plant:
           values: [15.2, 20.9, 29.6]
           unit: rad/s^2/rad
           source: "estimate at all speeds (first-order rotor theory)"
+        # Cyclic cross-coupling (not in bo105.yaml, optional in a vehicle file): the rotor
+        # model's quasi-static derivatives (heli_plant.rotor.linearize about its trim,
+        # rotor states residualised), rounded to 0.1.
+        L_delta_e:
+          values: [-66.1, -64.5, -61.1]
+          unit: rad/s^2/rad
+          source: "the rotor section's quasi-static derivative at 0, 100, 200 kt (its flapping lags the cyclic by less than 90 deg)"
+        M_delta_a:
+          values: [17.5, 18.1, 19.6]
+          unit: rad/s^2/rad
+          source: "the rotor section's quasi-static derivative at 0, 100, 200 kt"
       engine_time_constant_s: 0.1
       engine_source: "assumed (TMAN has a first-order engine; its constant is not public)"
       controls:

@@ -44,9 +44,11 @@ def trim_table(rp):
 # ---------------------------------------------------------------- data and loading
 def test_tman_part_is_bo105_yaml(cdir, loaded, bo105):
     """The rotor file carries an identical copy of bo105.yaml's TMAN vehicle, plus the trim
-    schedule its mapping is expanded about (bo105.yaml has none: the literal TMAN)."""
+    schedule its mapping is expanded about and the cyclic cross-coupling (bo105.yaml has
+    neither: the literal TMAN)."""
     assert bo105.trim is None and loaded[0].trim is not None
-    assert dataclasses.replace(loaded[0], trim=None) == bo105
+    assert bo105.coupling is None and loaded[0].coupling is not None
+    assert dataclasses.replace(loaded[0], trim=None, coupling=None) == bo105
 
 
 def test_derived_rotor_numbers(rp):

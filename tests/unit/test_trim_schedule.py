@@ -66,9 +66,13 @@ def test_inversions_are_exact_inverses_of_the_expanded_model(trimmed, speed_kt):
     fz = tman.specific_force(trimmed, u, vb, w, c, v, d, off)[2]
     assert tman.collective_for(trimmed, fz, w, v, d, off) == pytest.approx(c, abs=1e-13)
     rates, ctrl = (0.3, -0.2, 0.1), (0.02, -0.03, 0.05)
-    acc = tman.angular_accel(d, *rates, u, vb, *ctrl, off)
-    back = tman.moments_for(d, *acc, *rates, u, vb, off)
-    assert back == pytest.approx(ctrl, abs=1e-13)
+    for cpl in (None, trimmed.coupling_at(v)):
+        acc = tman.angular_accel(d, *rates, u, vb, *ctrl, off, cpl)
+        back = tman.moments_for(d, *acc, *rates, u, vb, off, cpl)
+        assert back == pytest.approx(ctrl, abs=1e-13)
+    lone = tman.angular_accel(d, *rates, u, vb, ctrl[0], 0.0, 0.0, off, trimmed.coupling_at(v))
+    base = tman.angular_accel(d, *rates, u, vb, 0.0, 0.0, 0.0, off, trimmed.coupling_at(v))
+    assert lone[1] - base[1] == pytest.approx(trimmed.coupling_at(v)[1] * ctrl[0])
 
 
 def test_literal_model_has_no_offsets_and_its_own_trim(bo105):
@@ -135,6 +139,51 @@ def _edited(rotor_file, tmp_path, edit):
 ])
 def test_bad_schedules_name_the_file_and_the_key(rotor_file, tmp_path, edit, key):
     p = _edited(rotor_file, tmp_path, edit)
+    with pytest.raises(ConfigError) as err:
+        load_vehicle(p)
+    msg = str(err.value)
+    assert str(p) in msg and key in msg and '\n' not in msg
+
+
+def test_shipped_coupling_is_the_rotor_models_quasi_static_derivative(rotor_file, trimmed):
+    """L_delta_e and M_delta_a of bo105_rotor.yaml are its rotor model's quasi-static
+    cross-control derivatives at the schedule speeds, rounded to 0.1."""
+    from heli_plant import rotor as rt
+    rp = rt.load_rotor_vehicle(rotor_file)[1]
+    for i, v in enumerate(trimmed.speeds_mps):
+        x, u = rt.trim(rp, v)
+        _, b = rt.linearize(rp, x, u, quasi_static=True)
+        assert trimmed.coupling[0][i] == pytest.approx(b[3, 1], abs=0.05 + 1e-9)
+        assert trimmed.coupling[1][i] == pytest.approx(b[4, 0], abs=0.05 + 1e-9)
+
+
+def test_literal_trim_with_coupling_nulls_both_cyclic_moments(bo105):
+    """Without a schedule but with coupling, the TMAN trim's cyclics solve the 2x2 block:
+    still an equilibrium."""
+    veh = dataclasses.replace(bo105, coupling=((-50.0, -50.0, -50.0), (15.0, 15.0, 15.0)))
+    for kt in (0.0, 60.0, 150.0):
+        x, u = tman.trim_level(veh, kt * KT_TO_MPS)
+        xdot = np.asarray(tman.derivatives(0.0, x, u, veh))
+        assert np.max(np.abs(xdot[3:])) < 1e-12
+        assert u[0] != 0.0 or kt == 0.0
+
+
+def _coupling_edit(rotor_file, tmp_path, edit):
+    data = yaml.safe_load(rotor_file.read_text())
+    edit(data['heli_plant']['ros__parameters']['vehicle']['derivatives'])
+    p = tmp_path / 'veh.yaml'
+    p.write_text(yaml.safe_dump(data))
+    return p
+
+
+@pytest.mark.parametrize('edit, key', [
+    (lambda d: d.pop('M_delta_a'), 'derivatives.M_delta_a'),
+    (lambda d: d['L_delta_e'].__setitem__('values', [400.0, -64.5, -61.1]),
+     'derivatives.L_delta_e'),
+    (lambda d: d['M_delta_a'].__setitem__('unit', '1/s'), 'derivatives.M_delta_a.unit'),
+])
+def test_bad_coupling_names_the_file_and_the_key(rotor_file, tmp_path, edit, key):
+    p = _coupling_edit(rotor_file, tmp_path, edit)
     with pytest.raises(ConfigError) as err:
         load_vehicle(p)
     msg = str(err.value)

@@ -91,8 +91,10 @@ def trim_offsets(params: VehicleParams, speed_mps: float,
     g, ct, st, cf, sf = params.g, math.cos(th), math.sin(th), math.cos(ph), math.sin(ph)
     u_t, v_t, w_t = speed_mps * ct, speed_mps * sf * st, speed_mps * cf * st
     (xu, yv, zw, zdc, _, lv, lda, _, mu, mde, _, nv, _, ndr) = derivs  # DERIVATIVES order
+    lde, mda = params.coupling_at(speed_mps) or (0.0, 0.0)
     return (g * st - xu * u_t, -g * sf * ct - yv * v_t, -g * cf * ct - zw * w_t - zdc * col,
-            -lv * v_t - lda * lat, -mu * u_t - mde * lon, -nv * v_t - ndr * ped)
+            -lv * v_t - lda * lat - lde * lon, -mu * u_t - mde * lon - mda * lat,
+            -nv * v_t - ndr * ped)
 
 
 def specific_force(params: VehicleParams, u: float, v: float, w: float, collective: float,
@@ -122,13 +124,21 @@ def collective_for(params: VehicleParams, fz: float, w: float, speed_mps: float,
 
 def angular_accel(derivs: Sequence[float], p: float, q: float, r: float, u: float, v: float,
                   lat: float, lon: float, ped: float,
-                  offsets: Sequence[float] | None = None) -> tuple[float, float, float]:
+                  offsets: Sequence[float] | None = None,
+                  coupling: Sequence[float] | None = None) -> tuple[float, float, float]:
     """Body angular acceleration (Eq. 28) [rad/s^2; FRD].
 
     p, q, r [rad/s; FRD]; u, v [m/s; FRD]; lat, lon, ped: cyclic and pedal deviations [rad];
-    offsets: trim_offsets (None: the literal model).
+    offsets: trim_offsets (None: the literal model); coupling: (L_delta_e, M_delta_a)
+    [rad/s^2/rad], VehicleParams.coupling_at (None: none).
     """
     (_, _, _, _, lp, lv, lda, mq, mu, mde, nr, nv, n_p, ndr) = derivs  # DERIVATIVES order
+    if coupling is not None:
+        lde, mda = coupling
+        o = offsets or (0.0,) * 6
+        return (o[3] + lp * p + lv * v + lda * lat + lde * lon,
+                o[4] + mq * q + mu * u + mde * lon + mda * lat,
+                o[5] + nr * r + nv * v + n_p * p + ndr * ped)
     if offsets is None:
         return (lp * p + lv * v + lda * lat,
                 mq * q + mu * u + mde * lon,
@@ -140,11 +150,20 @@ def angular_accel(derivs: Sequence[float], p: float, q: float, r: float, u: floa
 
 def moments_for(derivs: Sequence[float], p_dot: float, q_dot: float, r_dot: float,
                 p: float, q: float, r: float, u: float, v: float,
-                offsets: Sequence[float] | None = None) -> tuple[float, float, float]:
+                offsets: Sequence[float] | None = None,
+                coupling: Sequence[float] | None = None) -> tuple[float, float, float]:
     """(lat, lon, ped) [rad] that give the body angular acceleration (p_dot, q_dot,
     r_dot) [rad/s^2; FRD] at rates p, q, r [rad/s] and body velocity u, v [m/s] (Eq. 29):
-    the inverse of angular_accel."""
+    the inverse of angular_accel (with coupling, of its 2x2 cyclic block)."""
     (_, _, _, _, lp, lv, lda, mq, mu, mde, nr, nv, n_p, ndr) = derivs  # DERIVATIVES order
+    if coupling is not None:
+        lde, mda = coupling
+        o = offsets or (0.0,) * 6
+        r1 = p_dot - o[3] - lp * p - lv * v
+        r2 = q_dot - o[4] - mq * q - mu * u
+        det = lda * mde - lde * mda
+        return ((mde * r1 - lde * r2) / det, (lda * r2 - mda * r1) / det,
+                (r_dot - o[5] - nr * r - nv * v - n_p * p) / ndr)
     if offsets is None:
         return ((p_dot - lp * p - lv * v) / lda, (q_dot - mq * q - mu * u) / mde,
                 (r_dot - nr * r - nv * v - n_p * p) / ndr)
@@ -186,6 +205,7 @@ def derivatives(t: float, x: Sequence[float], u: Sequence[float], params: Vehicl
         c_thrust = col
         dc_dot = 0.0
     off = trim_offsets(params, speed, d)
+    cpl = params.coupling_at(speed)
     fx, fy, fz = specific_force(params, ub, vb, wb, c_thrust, speed, d, off)
     if params.mass_scale != 1.0:  # study: the same aerodynamic forces on another mass
         fx, fy, fz = fx / params.mass_scale, fy / params.mass_scale, fz / params.mass_scale
@@ -203,7 +223,7 @@ def derivatives(t: float, x: Sequence[float], u: Sequence[float], params: Vehicl
     phi_dot = p + (q * sf + r * cf) * tt
     psi_dot = (q * sf + r * cf) / ct
     # Eq. 28 (= Eq. 4 with Ixz = 0)
-    p_dot, q_dot, r_dot = angular_accel(d, p, q, r, ub, vb, lat, lon, ped, off)
+    p_dot, q_dot, r_dot = angular_accel(d, p, q, r, ub, vb, lat, lon, ped, off, cpl)
     p_dot *= params.roll_moment_scale
     return [vgn, vge, vgd, an, ae, ad, phi_dot, theta_dot, psi_dot, p_dot, q_dot, r_dot, dc_dot]
 
@@ -242,6 +262,9 @@ def trim_level(params: VehicleParams, speed_mps: float, heading: float = 0.0,
     x[DC_EFF] = collective
     u = np.zeros(CONTROL_SIZE)
     u[LON] = -d[MU] * u_body / d[MDE]
+    cpl = params.coupling_at(speed_mps)
+    if cpl is not None:  # the cyclics that null both moments together
+        u[LAT], u[LON], _ = moments_for(d, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, u_body, 0.0, None, cpl)
     u[COL] = collective
     return x, u
 

@@ -56,6 +56,11 @@ DERIVATIVE_NAMES = tuple(name for name, _ in DERIVATIVES)
 (XU, YV, ZW, ZDC, LP, LV, LDA, MQ, MU, MDE, NR, NV, NP, NDR) = range(len(DERIVATIVES))
 #: Control derivatives must not vanish anywhere: the controllers divide by them.
 CONTROL_DERIVATIVES = (ZDC, LDA, MDE, NDR)
+#: Optional cyclic cross-coupling derivatives (``derivatives`` section; absent: zero, the
+#: TMAN form), in VehicleParams.coupling order: p_dot per longitudinal cyclic, q_dot per
+#: lateral cyclic [rad/s^2/rad]. A hingeless rotor's flapping lags the cyclic by less than
+#: 90 deg, so each cyclic also moves the other axis.
+COUPLING_DERIVATIVES = (('L_delta_e', 'rad/s^2/rad'), ('M_delta_a', 'rad/s^2/rad'))
 
 #: The trim section's scheduled quantities in TrimSchedule.table order: key (degrees in
 #: the file), meaning. Controls are deviations from ``controls.<name>.trim_deg``.
@@ -106,7 +111,8 @@ class VehicleParams:
     paper's migration study); mass_scale: actual mass over the mass the derivatives are
     per (the aerodynamic specific forces, trim thrust included, divide by it).
     trim: the trim schedule the forces and moments are expanded about (None: the
-    literal TMAN trim).
+    literal TMAN trim). coupling: the COUPLING_DERIVATIVES rows at speeds_mps (None: none,
+    the TMAN form).
     """
 
     name: str
@@ -122,6 +128,21 @@ class VehicleParams:
     roll_moment_scale: float = 1.0
     mass_scale: float = 1.0
     trim: TrimSchedule | None = None
+    coupling: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+
+    def coupling_at(self, speed_mps: float) -> tuple[float, float] | None:
+        """(L_delta_e, M_delta_a) [rad/s^2/rad] at an airspeed [m/s] (the derivatives'
+        schedule and interpolation), or None without cross-coupling."""
+        if self.coupling is None:
+            return None
+        s = self.speeds_mps
+        if speed_mps <= s[0]:
+            return self.coupling[0][0], self.coupling[1][0]
+        if speed_mps >= s[-1]:
+            return self.coupling[0][-1], self.coupling[1][-1]
+        i = bisect.bisect_right(s, speed_mps) - 1
+        w = (speed_mps - s[i]) / (s[i + 1] - s[i])
+        return tuple(row[i] + w * (row[i + 1] - row[i]) for row in self.coupling)
 
     def derivatives_at(self, speed_mps: float) -> list[float]:
         """All derivatives at an airspeed [m/s], linear interpolation, ends held."""
@@ -167,10 +188,28 @@ def vehicle_from_section(sec: Section) -> VehicleParams:
         entry.text('source')
         entry.done()
         table.append(values)
+    coupling = None
+    if any(dsec.has(n) for n, _ in COUPLING_DERIVATIVES):
+        rows = []
+        for dname, unit in COUPLING_DERIVATIVES:
+            entry = dsec.section(dname)
+            rows.append(entry.numbers('values', length=len(speeds_kt)))
+            entry.text('unit', choices=(unit,))
+            entry.text('source')
+            entry.done()
+        coupling = tuple(rows)
     dsec.done()
     for k in CONTROL_DERIVATIVES:
         if any(abs(v) < 1e-9 for v in table[k]):
             raise dsec.error(DERIVATIVES[k][0], 'control derivative must not be zero')
+    if coupling is not None:
+        for i, (lda, mde, lde, mda) in enumerate(zip(table[LDA], table[MDE], *coupling)):
+            det = lda * mde - lde * mda  # the cyclic's control power with the coupling
+            if not det * lda * mde > 0.0 or abs(det) < 0.1 * abs(lda * mde):
+                raise dsec.error('L_delta_e', f'at {speeds_kt[i]:g} kt the coupling leaves '
+                                 f'{det / (lda * mde):.3g} of the cyclic control power '
+                                 '(L_delta_a M_delta_e - L_delta_e M_delta_a must keep the '
+                                 'sign and at least 10 %)')
     tau = sec.number('engine_time_constant_s', lo=0.0)
     sec.text('engine_source')
     csec = sec.section('controls')
@@ -195,7 +234,7 @@ def vehicle_from_section(sec: Section) -> VehicleParams:
         name=name, g=g, speeds_mps=tuple(v * KT_TO_MPS for v in speeds_kt),
         table=tuple(tuple(r) for r in table), engine_tau_s=tau,
         u_min=tuple(u_min), u_max=tuple(u_max), u_rate_max=tuple(rate),
-        u_trim_ref=tuple(trim), trim=schedule)
+        u_trim_ref=tuple(trim), trim=schedule, coupling=coupling)
 
 
 def _trim_schedule(sec: Section, u_min, u_max) -> TrimSchedule:
@@ -248,7 +287,7 @@ def load_vehicle(path: str | os.PathLike) -> VehicleParams:
     return params
 
 
-__all__ = ['VehicleParams', 'TrimSchedule', 'TRIM_KEYS', 'DERIVATIVES', 'DERIVATIVE_NAMES',
-           'PLANT_MODELS', 'load_vehicle',
+__all__ = ['VehicleParams', 'TrimSchedule', 'TRIM_KEYS', 'COUPLING_DERIVATIVES', 'DERIVATIVES',
+           'DERIVATIVE_NAMES', 'PLANT_MODELS', 'load_vehicle',
            'vehicle_model',
            'vehicle_from_section', 'ConfigError']

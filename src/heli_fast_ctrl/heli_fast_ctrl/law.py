@@ -98,7 +98,7 @@ def invert_moments(x: Sequence[float], p_dot: float, q_dot: float, r_dot: float,
     speed = math.sqrt(vn * vn + ve * ve + vd * vd)
     der = mapping.derivatives_at(speed)
     return moments_for(der, p_dot, q_dot, r_dot, p, q, r, u_b, v_b,
-                       trim_offsets(mapping, speed, der))
+                       trim_offsets(mapping, speed, der), mapping.coupling_at(speed))
 
 
 def fast_control(x: Sequence[float], att_c: Sequence[float], collective_c: float,

@@ -51,8 +51,9 @@ def rk4_step(t: float, x: Sequence[float], u: Sequence[float], dt: float,
 
 
 def check_finite(t: float, x: Sequence[float]) -> None:
-    """Raise NonFiniteStateError naming the first non-finite state at time t [s]."""
-    if not math.isfinite(math.fsum(abs(v) for v in x)):
+    """Raise NonFiniteStateError naming the first non-finite state at time t [s] (a NaN or
+    an infinity anywhere makes the plain sum non-finite; so does a state beyond 1e308)."""
+    if not math.isfinite(sum(x)):
         for i, v in enumerate(x):
             if not math.isfinite(v):
                 raise NonFiniteStateError(t, i, v)
