@@ -39,7 +39,8 @@ def compute_metrics(t: np.ndarray, x: np.ndarray, att_cmd: np.ndarray, saturated
     ``status``, ``status_time_s``, ``status_reason``: the flight's verdict
     (heli_analysis.verdict, against the commanded path; ground at ground_alt_m [m, up],
     touched ground_clearance_m [m] below the cg; ended: 'ground_contact' when the
-    simulator stopped the flight there, at sim_time_s). With ``mte`` (an ADS-33E task
+    simulator stopped the flight there, at sim_time_s; a history that goes on past a ground
+    contact, as the graph's does, is cut there). With ``mte`` (an ADS-33E task
     element, heli_analysis.verdict.MTE_STANDARDS; wind_N the steady wind [m/s; NED]) also
     ``mte``, ``mte_performance`` (desired, adequate, inadequate) and ``mte_detail``.
     """
@@ -49,6 +50,11 @@ def compute_metrics(t: np.ndarray, x: np.ndarray, att_cmd: np.ndarray, saturated
     p_all, v_all, _, psi_all = path.sample_many(t)
     verdict = assess(t, x, p_all, v_all, saturated, settle_time_s, ground_alt_m, ended,
                      sim_time_s if ended else None, ground_clearance_m)
+    if verdict.status == 'ground_contact':  # the flight ended there: nothing after counts
+        before = t < verdict.time_s - 1e-9
+        t, x, att_cmd, saturated = t[before], x[before], att_cmd[before], saturated[before]
+        p_all, v_all, psi_all = p_all[before], v_all[before], psi_all[before]
+        keep = t >= settle_time_s
     if not np.any(keep):  # ended before the settling time: a verdict, no tracking figures
         return {**{k: math.nan for k in METRIC_KEYS[:6]},
                 'saturated_fraction': float(np.mean(np.any(saturated, axis=1))),

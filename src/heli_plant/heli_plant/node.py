@@ -51,6 +51,7 @@ class PlantNode(LoopNode):
         self.t = 0
         self.started = False
         self.finished = False
+        self.grounded = False
         self.failed = None
         self.controls = inputs.StampBuffer(keep=50)
         self.state_pub = self.create_publisher(Odometry, topics.STATE_TOPIC, topics.LOCKSTEP_QOS)
@@ -127,7 +128,13 @@ class PlantNode(LoopNode):
         self.report(self.t, convert.OK, f'finished at {self.t * 1e-9:.3f} s', every_ns=0)
 
     def step(self) -> bool:
-        """One plant sample with the held command; False if the state went non-finite."""
+        """One plant sample with the held command; False if the state went non-finite. On
+        the ground (the scenario's level) the flight has ended: the state is held there and
+        still published, so that a lockstep graph runs its schedule to the end."""
+        if self.grounded:
+            self.t += self.dt_ns
+            self.publish_state()
+            return True
         try:
             wind = self.atmosphere.step(self.x)
             act = self.plant.step(self.t * 1e-9, self.u_cmd, wind)
@@ -141,6 +148,12 @@ class PlantNode(LoopNode):
         self.t += self.dt_ns
         sat = tuple(a or b for a, b in zip(act.travel, act.rate))
         self.publish_state(sat)
+        if self.plant.on_ground(self.scenario.ground_alt_m):
+            self.grounded = True
+            self.report(self.t, convert.ERROR, f'ground contact at {self.t * 1e-9:.3f} s '
+                        f'(ground level {self.scenario.ground_alt_m:g} m): the flight has '
+                        'ended, the state is held', every_ns=0)
+            return True
 
         if any(sat):
             names = [n for n, s in zip(CONTROL_NAMES, sat) if s]
