@@ -1,12 +1,14 @@
-"""Benchmark of the numerical core: slalom real-time factor, cost per call of each law."""
+"""Benchmark of the numerical core: slalom real-time factor (TMAN plant with both presets,
+the rotor plant with the default), cost per call of each law and of each plant's step."""
 from __future__ import annotations
 
 import timeit
 
 import numpy as np
 
+from heli_common.config import config_dir
 from heli_fast_ctrl.law import fast_control
-from heli_plant.model import initial_state, plant_step
+from heli_plant.model import SimulatedPlant, initial_state, plant_step
 from heli_slow_ctrl.law import slow_control
 from heli_traj.smoother import path_of
 
@@ -25,6 +27,10 @@ def benchmark(repeat: int = 3) -> dict:
         s = load_settings('slalom', preset)
         walls = [run_batch(s)[1]['wall_time_s'] for _ in range(repeat)]
         out[f'slalom_{preset}_real_time_factor'] = s.scenario.duration_s / min(walls)
+    rotor_file = str(config_dir() / 'vehicles' / 'bo105_rotor.yaml')
+    sr = load_settings('slalom', 'default', vehicle_file=rotor_file)
+    walls = [run_batch(sr)[1]['wall_time_s'] for _ in range(repeat)]
+    out['slalom_default_rotor_plant_real_time_factor'] = sr.scenario.duration_s / min(walls)
     s = load_settings('slalom', 'default')
     x, u = initial_state(s.scenario, s.plant)
     x = x.tolist()
@@ -36,6 +42,9 @@ def benchmark(repeat: int = 3) -> dict:
     out['fast_control_us'] = _per_call_us(
         lambda: fast_control(x, (0.01, -0.1, 0.0), 0.0, s.fast_gains, s.mapping), 5000)
     out['plant_step_us'] = _per_call_us(lambda: plant_step(0.0, x, u, u, dt, s.plant), 5000)
+    rotor = SimulatedPlant(sr.scenario, sr.plant, sr.rotor, dt)
+    u_r = rotor.u_act
+    out['rotor_plant_step_us'] = _per_call_us(lambda: rotor.step(0.0, u_r), 5000)
     r = s.rates
     per_s = (1e9 / r.plant_ns * out['plant_step_us'] + 1e9 / r.fast_ns * out['fast_control_us']
              + 1e9 / r.slow_ns * out['slow_control_us']) * 1e-6

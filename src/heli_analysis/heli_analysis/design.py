@@ -132,7 +132,9 @@ def run_design(s: Settings) -> tuple[dict, str, dict]:
     def row(what, value, goal, ok):
         rows.append(f'| {what} | {value} | {goal} | {"yes" if ok else "**no**"} |')
 
-    wf = math.sqrt(s.fast_gains.kp)
+    fg = s.fast_gains
+    wfs = [math.sqrt(k) for k in (fg.kp_axes or (fg.kp,) * 3)]
+    wf = max(wfs)
     fl = full_loop_check(s)
     data['full_loop'] = fl
     data['fast_wn_rad_s'] = wf
@@ -140,7 +142,10 @@ def run_design(s: Settings) -> tuple[dict, str, dict]:
         row(f'Full loop at {name}: least damping ratio, largest real part',
             f'{d["least_zeta"]:.3f}, {d["max_real"]:.3f} 1/s', 'zeta >= 0.5, Re < -0.3',
             d['least_zeta'] >= 0.5 and d['max_real'] < -0.3)
-    row('Attitude-loop natural frequency', f'{wf:.2f} rad/s', '<= 5 rad/s', wf <= 5.0)
+    row('Attitude-loop natural frequency (roll, pitch, yaw)',
+        ', '.join(f'{w:.2f}' for w in wfs) + ' rad/s',
+        '<= 5 rad/s (a proxy for the margin to the rotor and actuators: `heli eval margins` '
+        'measures the margins)', wf <= 5.0)
 
     _, m = run_batch(load_settings('slalom', preset))
     data['slalom'] = {k: m[k] for k in SLALOM_GOALS}
