@@ -15,14 +15,14 @@
 # and 200 kt and the Monte Carlo plant errors (see `heli eval design`, `robustness`).
 #
 # Issue 11 retuned the attitude loop per axis (axes: below; gains: stays the shared pair
-# of the composite design, the yaw axis keeps it) from the margins at the actuators on the
-# rotor plant (`heli eval margins`): with the shared kd = 7.8 below the mapping's roll
-# damping |Lp| = 9.24, the inversion is a positive rate feedback at the lateral cyclic
+# of the composite design, whose values the yaw axis repeats: a copy, edit both) from the
+# margins at the actuators on the rotor plant (`heli eval margins`): with the shared
+# kd = 7.8 below the mapping's roll damping |Lp| = 9.24, the inversion is a positive rate feedback at the lateral cyclic
 # (PM 35-40 deg); the pitch loop crossed over at 5-7 rad/s, into the flapping, servo and
 # delay lags (PM 22-40 deg). Roll (kp 30, kd 11: zeta 1.0, 5.5 rad/s) and pitch (kp 16,
 # kd 6.5: zeta 0.81, 4.0 rad/s), with the rotor vehicle's cyclic cross-coupling in the
 # mapping, give >= 45 deg and >= 6 dB at every actuator at 0, 60, 100 and 150 kt (the
-# longitudinal loop at 150 kt binds: pitch kp 18 gives 44 deg there).
+# longitudinal loop at 150 kt binds: 48 deg there).
 heli_slow_ctrl:
   ros__parameters:
     gains:                       # mode selects the form in force; the others are the

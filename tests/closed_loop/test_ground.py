@@ -78,3 +78,38 @@ def test_path_into_the_ground_is_refused(cdir, tmp_path, edits, key):
     with pytest.raises(ConfigError) as err:
         load_scenario(p)
     assert key in str(err.value) and str(p) in str(err.value)
+
+
+def test_metrics_stop_at_the_ground_whatever_the_verdict(cdir):
+    """A history that goes on past a ground contact (as the graph's held state does) gives
+    the figures of the flight up to the contact, also when an earlier loss of control is
+    the verdict."""
+    import numpy as np
+
+    from heli_analysis.metrics import compute_metrics
+    from heli_common.state import PHI
+    from heli_traj.smoother import path_of
+    s = _reversed_collective(load_settings('hover', 'default', str(cdir / 'vehicles' /
+                                                                    'bo105.yaml')))
+    s = dataclasses.replace(s, scenario=dataclasses.replace(s.scenario, settle_time_s=1.0))
+    res, m = run_batch(s)
+    n = len(res.t)
+    dt = s.rates.plant_dt
+    tail = 400  # the held state after the contact, as the plant node publishes it
+    t = np.r_[res.t, res.t_final + dt * np.arange(tail)]
+    x = np.r_[res.x, np.tile(res.x_final, (tail, 1))]
+    att = np.r_[res.att_cmd, np.tile(res.att_cmd[-1], (tail, 1))]
+    sat = np.r_[res.saturated, np.zeros((tail, 4), bool)]
+    path = path_of(s.scenario)
+    held = compute_metrics(t, x, att, sat, path, 1.0, 6.0, 1.0, 20.0)
+    assert held['status'] == 'ground_contact'
+    assert held['status_time_s'] == pytest.approx(res.t_final)
+    for key in ('pos_err_max_m', 'alt_err_max_m', 'roll_err_max_deg', 'saturated_fraction'):
+        assert held[key] == pytest.approx(m[key], abs=1e-12), key
+    x_lost = x.copy()
+    x_lost[n // 2:, PHI] = np.radians(120.0)  # rolled over before the ground
+    lost = compute_metrics(t, x_lost, att, sat, path, 1.0, 6.0, 1.0, 20.0)
+    assert lost['status'] == 'lost_control' and lost['status_time_s'] < res.t_final
+    cut = compute_metrics(t[:n], x_lost[:n], att[:n], sat[:n], path, 1.0, 6.0, 1.0, 20.0)
+    assert lost['pos_err_max_m'] == cut['pos_err_max_m']
+    assert lost['saturated_fraction'] == cut['saturated_fraction']

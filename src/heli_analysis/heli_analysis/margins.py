@@ -275,8 +275,9 @@ def multiloop_disk_margin(L, omega: np.ndarray = OMEGA) -> dict:
     such that every loop may change by an independent complex factor in the disk of
     radius alpha (gains in [(1 - alpha/2)/(1 + alpha/2), (1 + alpha/2)/(1 - alpha/2)],
     phases up to 2 atan(alpha/2)) at once, alpha = 1 / max over omega of mu(S - I/2), with
-    mu's upper bound (so alpha is a guaranteed lower bound), on every fourth frequency of
-    omega, the peak refined between grid points. Returns disk_margin,
+    mu's upper bound (so alpha is a guaranteed lower bound at every frequency evaluated:
+    every fourth of omega, refined between grid points about the worst; a peak narrower
+    than the grid could be missed). Returns disk_margin,
     disk_gm_db [dB], disk_pm_deg [deg], w_disk [rad/s] (the worst frequency)."""
     eye = np.eye(L.ninputs)
 
@@ -327,9 +328,10 @@ def loop_margins(L, omega: np.ndarray = OMEGA) -> dict:
     """Margins of a SISO loop L (negative feedback) over omega [rad/s]: gm_db [dB] the
     smallest gain change, up or down, to a phase crossover's critical point (inf: no phase
     crossover) at w_gm [rad/s]; pm_deg [deg] the smallest phase margin over the gain
-    crossovers at w_pm [rad/s] (nan: no crossover), 180 deg less the magnitude of the
+    crossovers at w_pm [rad/s] (inf: no crossover), 180 deg less the magnitude of the
     phase (principal value; the closed loop's stability is judged on its eigenvalues);
-    delay_margin_s [s] the smallest phase margin over its frequency (inf: no crossover);
+    delay_margin_s [s] the smallest pure delay that reaches -180 deg at a gain crossover,
+    (phase + 180 mod 360) over its frequency (inf: no crossover);
     disk_margin (balanced alpha,
     1 / max |S - 1/2|, the peak refined between grid points), disk_gm_db [dB],
     disk_pm_deg [deg]."""
@@ -339,11 +341,13 @@ def loop_margins(L, omega: np.ndarray = OMEGA) -> dict:
     resp = frequency_response(L, omega)
     gains = _crossings(omega, np.abs(resp) - 1.0, lambda w: abs(at(w)) - 1.0)
     phases = [w for w in _crossings(omega, resp.imag, lambda w: at(w).imag) if at(w).real < 0.0]
-    pms = [(180.0 - abs(math.degrees(np.angle(at(w)))), w) for w in gains]
+    phases_deg = [(math.degrees(np.angle(at(w))), w) for w in gains]
+    pms = [(180.0 - abs(ph), w) for ph, w in phases_deg]
     gms = [(abs(20.0 * math.log10(abs(at(w)))), w) for w in phases]
-    pm, w_pm = min(pms) if pms else (math.nan, math.nan)
+    pm, w_pm = min(pms) if pms else (math.inf, math.nan)
     gm, w_gm = min(gms) if gms else (math.inf, math.nan)
-    dms = [math.radians(p) / w for p, w in pms]
+    # a delay only adds lag: at a crossover of phase ph it takes (ph + 180) mod 360 deg
+    dms = [math.radians((ph + 180.0) % 360.0) / w for ph, w in phases_deg]
     alpha = 1.0 / _peak(lambda om: np.abs(1.0 / (1.0 + frequency_response(L, om)) - 0.5),
                         omega)[1]
     return {'gm_db': gm, 'w_gm': w_gm, 'pm_deg': pm, 'w_pm': w_pm,

@@ -10,7 +10,7 @@ from heli_common.units import MPS_TO_KT
 from heli_fast_ctrl.law import carried_command
 from heli_traj.smoother import Path
 
-from .verdict import assess, mte_performance
+from .verdict import assess, ground_contact_time, mte_performance
 
 METRIC_KEYS = ('pos_err_max_m', 'alt_err_max_m', 'airspeed_err_max_kt', 'roll_err_max_deg',
                'pitch_err_max_deg', 'yaw_err_max_deg', 'saturated_fraction', 'sim_time_s',
@@ -40,9 +40,10 @@ def compute_metrics(t: np.ndarray, x: np.ndarray, att_cmd: np.ndarray, saturated
     (heli_analysis.verdict, against the commanded path; ground at ground_alt_m [m, up],
     touched ground_clearance_m [m] below the cg; ended: 'ground_contact' when the
     simulator stopped the flight there, at sim_time_s; a history that goes on past a ground
-    contact, as the graph's does, is cut there). With ``mte`` (an ADS-33E task
-    element, heli_analysis.verdict.MTE_STANDARDS; wind_N the steady wind [m/s; NED]) also
-    ``mte``, ``mte_performance`` (desired, adequate, inadequate) and ``mte_detail``.
+    contact, as the graph's does, is cut there, whatever the verdict). With ``mte`` (an
+    ADS-33E task element, heli_analysis.verdict.MTE_STANDARDS; wind_N the steady wind
+    [m/s; NED]) also ``mte``, ``mte_performance`` (desired, adequate, inadequate) and
+    ``mte_detail``.
     """
     keep = t >= settle_time_s
     if not np.any(keep) and ended is None:
@@ -50,8 +51,10 @@ def compute_metrics(t: np.ndarray, x: np.ndarray, att_cmd: np.ndarray, saturated
     p_all, v_all, _, psi_all = path.sample_many(t)
     verdict = assess(t, x, p_all, v_all, saturated, settle_time_s, ground_alt_m, ended,
                      sim_time_s if ended else None, ground_clearance_m)
-    if verdict.status == 'ground_contact':  # the flight ended there: nothing after counts
-        before = t < verdict.time_s - 1e-9
+    t_ground = ground_contact_time(t, x, ground_alt_m, ground_clearance_m, ended,
+                                   sim_time_s if ended else None)
+    if t_ground is not None:  # the flight ended there, whatever the verdict: nothing after
+        before = t < t_ground - 1e-9
         t, x, att_cmd, saturated = t[before], x[before], att_cmd[before], saturated[before]
         p_all, v_all, psi_all = p_all[before], v_all[before], psi_all[before]
         keep = t >= settle_time_s

@@ -15,8 +15,10 @@ from heli_common.vehicle import TRIM_KEYS
 from heli_plant.model import load_plant_vehicle
 from heli_plant.rotor import trim_report
 
-#: Default speeds of ``heli trim`` [kt]: dense where the induced inflow changes fast.
-TRIM_SPEEDS_KT = (0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 80.0, 100.0, 120.0, 140.0)
+#: Default speeds of ``heli trim`` [kt]: dense where the induced inflow changes fast, up to
+#: 160 kt (the margins study flies 150 kt; the BO-105's never-exceed speed is near 145 kt).
+TRIM_SPEEDS_KT = (0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 80.0, 100.0, 120.0, 140.0, 150.0,
+                  160.0)
 
 
 def trim_rows(vehicle_file: str | os.PathLike,

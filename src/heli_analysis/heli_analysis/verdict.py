@@ -12,8 +12,9 @@ asked for (the commanded path), never against the controller's own internal comm
 - body rate beyond 200 deg/s (about twice the roll rate of an aggressive BO-105 manoeuvre);
 - position error beyond 50 m, or speed error beyond 20 m/s (39 kt), after the settling
   time: an order of magnitude beyond the adequate bounds of any ADS-33E task element;
-- the ground: the centre of gravity at or below the scenario's ground level (the plant
-  ends the flight there: ``ground_contact``);
+- the ground: the skids (the TMAN plant: the centre of gravity) at or below the
+  scenario's ground level (the flight ends there: ``ground_contact``; the metrics stop
+  there too, whatever the verdict, :func:`ground_contact_time`);
 - a non-finite state (``diverged``, from the simulator).
 
 ``degraded``: flown without a loss of control, but with the controls saturated more
@@ -78,6 +79,25 @@ def _first(mask: np.ndarray) -> int | None:
     return int(idx[0]) if idx.size else None
 
 
+def ground_contact_time(t: np.ndarray, x: np.ndarray, ground_alt_m: float | None,
+                        ground_clearance_m: float = 0.0, ended: str | None = None,
+                        ended_at_s: float | None = None) -> float | None:
+    """When the flight touched the ground [s] (None: never): the first sample with the
+    skids, ground_clearance_m cos(phi) cos(theta) below the cg, at or below ground_alt_m
+    [m, up], or ended_at_s when the simulator ended the flight there (ended
+    'ground_contact')."""
+    times = []
+    if ground_alt_m is not None:
+        att = x[:, ATT]
+        clearance = ground_clearance_m * np.cos(att[:, 0]) * np.cos(att[:, 1])
+        k = _first(-x[:, POS][:, 2] - clearance <= ground_alt_m)
+        if k is not None:
+            times.append(float(t[k]))
+    if ended == 'ground_contact':
+        times.append(float(ended_at_s))
+    return min(times) if times else None
+
+
 def assess(t: np.ndarray, x: np.ndarray, p_c: np.ndarray, v_c: np.ndarray,
            saturated: np.ndarray, settle_time_s: float, ground_alt_m: float | None = 0.0,
            ended: str | None = None, ended_at_s: float | None = None,
@@ -109,15 +129,10 @@ def assess(t: np.ndarray, x: np.ndarray, p_c: np.ndarray, v_c: np.ndarray,
             unit = b.unit.replace('rad', 'deg')
             events.append((t[k], 'lost_control', f'{b.name} {shown:.4g} {unit} beyond '
                            f'{lim:.3g} {unit} at t = {t[k]:.3f} s'))
-    if ground_alt_m is not None:
-        clearance = ground_clearance_m * np.cos(att[:, 0]) * np.cos(att[:, 1])
-        k = _first(-x[:, POS][:, 2] - clearance <= ground_alt_m)
-        if k is not None:
-            events.append((t[k], 'ground_contact', f'at the ground ({ground_alt_m:g} m) at '
-                           f't = {t[k]:.3f} s'))
-    if ended == 'ground_contact':
-        events.append((ended_at_s, 'ground_contact', f'at the ground ({ground_alt_m:g} m) at '
-                       f't = {ended_at_s:.3f} s'))
+    t_ground = ground_contact_time(t, x, ground_alt_m, ground_clearance_m, ended, ended_at_s)
+    if t_ground is not None:
+        events.append((t_ground, 'ground_contact', f'at the ground ({ground_alt_m:g} m) at '
+                       f't = {t_ground:.3f} s'))
     if events:
         t_ev, status, reason = min(events, key=lambda e: e[0])
         return Verdict(status, float(t_ev), reason)

@@ -60,6 +60,11 @@ def _print_run(header: str, metrics: dict, as_json: bool) -> None:
         print(json.dumps(metrics))
 
 
+def _plant_text(settings) -> str:
+    """The plant as the run headers name it: the vehicle and its model."""
+    return f'{settings.plant.name}, {"rotor" if settings.rotor is not None else "TMAN"} plant'
+
+
 def _verdict_exit(metrics: dict) -> int:
     """The exit status of a flight's verdict (heli_analysis.verdict.EXIT_CODES): 0 for ok
     and degraded; a lost aircraft says so on stderr, with its time and reason."""
@@ -92,7 +97,7 @@ def cmd_sim(args) -> int:
     if args.out is not None:
         write_outputs(args.out, settings, res, metrics)
     _print_run(f'scenario {settings.scenario.name}, preset {settings.preset}, '
-               f'vehicle {settings.plant.name} (batch simulator)', metrics, args.json)
+               f'vehicle {_plant_text(settings)} (batch simulator)', metrics, args.json)
     return _verdict_exit(metrics)
 
 
@@ -113,7 +118,7 @@ def cmd_fly(args) -> int:
         report(args.out)
     where = 'four processes' if args.processes else f'one process, {args.executor} executor'
     _print_run(f'scenario {settings.scenario.name}, preset {settings.preset}, '
-               f'vehicle {settings.plant.name} (ROS 2 graph, lockstep, {where})',
+               f'vehicle {_plant_text(settings)} (ROS 2 graph, lockstep, {where})',
                metrics, args.json)
     return _verdict_exit(metrics)
 
@@ -303,7 +308,7 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser('trim', help="a vehicle's trim of straight, level flight against airspeed")
     p.add_argument('vehicle', help='vehicle file (model: tman or rotor)')
     p.add_argument('--speeds-kt', type=float, nargs='+', default=None,
-                   help='airspeeds [kt] (default: 0 to 140 kt)')
+                   help='airspeeds [kt] (default: 0 to 160 kt)')
     p.add_argument('--yaml', action='store_true',
                    help="print the vehicle file's trim: section (what a mapping is expanded "
                         'about)')

@@ -288,6 +288,7 @@ def run_graph(scenario: str, preset: str = 'default', vehicle: str | None = None
             'ground_clearance_m': repr(ground_clearance(settings)),
             'mte': sc.mte or '', 'steady_wind_ned_mps': json.dumps(list(sc.wind.steady_N)),
             'preset': settings.preset, 'vehicle': settings.plant.name,
+            'plant_model': 'rotor' if settings.rotor is not None else 'tman',
             'mapping_vehicle': settings.mapping.name, 'air_data': settings.air_data,
             'control_limits_rad': json.dumps([list(settings.plant.u_min),
                                               list(settings.plant.u_max)]),

@@ -164,7 +164,8 @@ def report(path: Path, out_dir: Path | None = None) -> dict:
     plots.pyplot().close('all')
     lines = [f'# Run report: {run.custom.get("scenario", "?")} '
              f'({run.custom.get("preset", "?")} preset, '
-             f'vehicle {run.custom.get("vehicle", "?")})', '',
+             f'vehicle {run.custom.get("vehicle", "?")}, '
+             f'{run.custom.get("plant_model", "tman")} plant)', '',
              f'From the bag `{bag}` alone. Metrics after {settle} s'
              + (f' (recording cut at {float(run.custom["truncated_at_s"]):.3f} s)'
                 if 'truncated_at_s' in run.custom else '')

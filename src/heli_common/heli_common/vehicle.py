@@ -71,7 +71,8 @@ TRIM_KEYS = (('pitch_deg', 'pitch attitude theta'), ('roll_deg', 'roll attitude 
 
 @dataclass(frozen=True)
 class TrimSchedule:
-    """Trim of straight, level flight with zero sideslip against airspeed.
+    """Trim of straight, level flight with the air velocity along the heading, against
+    airspeed.
 
     speeds_mps: breakpoints [m/s], strictly increasing, from 0; table[k][i]: quantity k
     (TRIM_KEYS order: theta, phi [rad], then the controls' deviations [rad] in
