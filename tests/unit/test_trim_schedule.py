@@ -119,12 +119,20 @@ def test_shipped_schedule_is_the_rotor_models_trim(rotor_file, trimmed):
         assert table == pytest.approx([r[key] for r in rows], abs=0.005 + 1e-9), key
 
 
-def _edited(rotor_file, tmp_path, edit):
+def _edited(rotor_file, tmp_path, edit, section='trim'):
+    """The rotor file with edit applied to one section of its vehicle, in tmp_path."""
     data = yaml.safe_load(rotor_file.read_text())
-    edit(data['heli_plant']['ros__parameters']['vehicle']['trim'])
+    edit(data['heli_plant']['ros__parameters']['vehicle'][section])
     p = tmp_path / 'veh.yaml'
     p.write_text(yaml.safe_dump(data))
     return p
+
+
+def _one_line_error(p, key):
+    with pytest.raises(ConfigError) as err:
+        load_vehicle(p)
+    msg = str(err.value)
+    assert str(p) in msg and key in msg and '\n' not in msg
 
 
 @pytest.mark.parametrize('edit, key', [
@@ -138,11 +146,7 @@ def _edited(rotor_file, tmp_path, edit):
     (lambda t: t.__setitem__('yaw_deg', [0.0]), 'yaw_deg'),
 ])
 def test_bad_schedules_name_the_file_and_the_key(rotor_file, tmp_path, edit, key):
-    p = _edited(rotor_file, tmp_path, edit)
-    with pytest.raises(ConfigError) as err:
-        load_vehicle(p)
-    msg = str(err.value)
-    assert str(p) in msg and key in msg and '\n' not in msg
+    _one_line_error(_edited(rotor_file, tmp_path, edit), key)
 
 
 def test_shipped_coupling_is_the_rotor_models_quasi_static_derivative(rotor_file, trimmed):
@@ -168,14 +172,6 @@ def test_literal_trim_with_coupling_nulls_both_cyclic_moments(bo105):
         assert u[0] != 0.0 or kt == 0.0
 
 
-def _coupling_edit(rotor_file, tmp_path, edit):
-    data = yaml.safe_load(rotor_file.read_text())
-    edit(data['heli_plant']['ros__parameters']['vehicle']['derivatives'])
-    p = tmp_path / 'veh.yaml'
-    p.write_text(yaml.safe_dump(data))
-    return p
-
-
 @pytest.mark.parametrize('edit, key', [
     (lambda d: d.pop('M_delta_a'), 'derivatives.M_delta_a'),
     (lambda d: d['L_delta_e'].__setitem__('values', [400.0, -64.5, -61.1]),
@@ -183,8 +179,4 @@ def _coupling_edit(rotor_file, tmp_path, edit):
     (lambda d: d['M_delta_a'].__setitem__('unit', '1/s'), 'derivatives.M_delta_a.unit'),
 ])
 def test_bad_coupling_names_the_file_and_the_key(rotor_file, tmp_path, edit, key):
-    p = _coupling_edit(rotor_file, tmp_path, edit)
-    with pytest.raises(ConfigError) as err:
-        load_vehicle(p)
-    msg = str(err.value)
-    assert str(p) in msg and key in msg and '\n' not in msg
+    _one_line_error(_edited(rotor_file, tmp_path, edit, 'derivatives'), key)
