@@ -180,3 +180,24 @@ def test_literal_trim_with_coupling_nulls_both_cyclic_moments(bo105):
 ])
 def test_bad_coupling_names_the_file_and_the_key(rotor_file, tmp_path, edit, key):
     _one_line_error(_edited(rotor_file, tmp_path, edit, 'derivatives'), key)
+
+
+def test_heli_trim_prints_the_table_and_flags_what_is_beyond_travel(rotor_file, capsys):
+    from heli_bringup.cli import main
+    assert main(['trim', str(rotor_file), '--speeds-kt', '0', '200']) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[2].startswith('| 0 | 2.63 | -2.63 |') and out[2].endswith('| yes |')
+    assert out[3].endswith('| no: longitudinal_cyclic, collective |')
+    assert main(['trim', str(rotor_file), '--speeds-kt', '-1']) == 2
+    assert '--speeds-kt must be finite' in capsys.readouterr().err
+
+
+def test_heli_trim_yaml_is_the_shipped_section(rotor_file, capsys, trimmed):
+    """`heli trim FILE --yaml` prints a trim section that loads as the file's own."""
+    from heli_bringup.cli import main
+    assert main(['trim', str(rotor_file), '--yaml']) == 0
+    section = yaml.safe_load(capsys.readouterr().out)['trim']
+    assert section['speeds_kt'] == pytest.approx(
+        [v / KT_TO_MPS for v in trimmed.trim.speeds_mps])
+    for k, (key, _) in enumerate(TRIM_KEYS):
+        assert section[key] == pytest.approx(np.degrees(trimmed.trim.table[k]), abs=1e-9)

@@ -408,15 +408,21 @@ def study_margins(preset: str, vehicle_file: str | None = None) -> tuple[dict, s
           '|---|---|---|---|---|---|---|---|---|---|---|']
     for r in rows:
         for name, m in r['loops'].items():
+            ok = ('**no** (the closed loop is unstable: no margin means anything)'
+                  if not r['stable'] else 'yes' if meets(m) else '**no**')
             md.append(f"| {r['plant']} | {r['speed_kt']:g} | {name} | {m['gm_db']:.1f} | "
                       f"{m['w_gm']:.2f} | {m['pm_deg']:.1f} | {m['w_pm']:.2f} | "
                       f"{1e3 * m['delay_margin_s']:.0f} | {m['disk_gm_db']:.1f} | "
-                      f"{m['disk_pm_deg']:.1f} | {'yes' if meets(m) else '**no**'} |")
+                      f"{m['disk_pm_deg']:.1f} | {ok} |")
     md += ['', '| plant | speed [kt] | closed loop stable (max real part [1/s]) | '
            'multi-loop disk margin alpha | disk GM [dB] | disk PM [deg] | at [rad/s] |',
            '|---|---|---|---|---|---|---|']
     for r in rows:
         ml = r['multiloop']
+        if not r['stable']:
+            md.append(f"| {r['plant']} | {r['speed_kt']:g} | **unstable** ({r['max_real']:.3f}) "
+                      '| - | - | - | - |')
+            continue
         md.append(f"| {r['plant']} | {r['speed_kt']:g} | {r['stable']} ({r['max_real']:.3f}) | "
                   f"{ml['disk_margin']:.3f} | {ml['disk_gm_db']:.1f} | {ml['disk_pm_deg']:.1f} "
                   f"| {ml['w_disk']:.2f} |")

@@ -25,7 +25,9 @@ def trim_rows(vehicle_file: str | os.PathLike,
               speeds_kt: Sequence[float] = TRIM_SPEEDS_KT) -> list[dict]:
     """One row per airspeed [kt] of the plant model the file asks for (the rotor model's
     numerical trim, or the TMAN trim): ``speed_kt`` and the TRIM_KEYS [deg] (controls as
-    deviations from the file's ``trim_deg``); the rotor model adds ``power_kW``."""
+    deviations from the file's ``trim_deg``); the rotor model adds ``power_kW``; and
+    ``beyond_travel``, the controls whose trim is outside their travel (a trim the
+    aircraft cannot fly: the loader refuses such a schedule)."""
     vehicle, rotor = load_plant_vehicle(vehicle_file)
     rows = []
     for kt in speeds_kt:
@@ -38,8 +40,11 @@ def trim_rows(vehicle_file: str | os.PathLike,
             x, u = trim_level(vehicle, v)
             att, extra = (math.degrees(x[THETA]), math.degrees(x[PHI])), {}
         values = (*att, *(math.degrees(c) for c in u))
+        beyond = [n for n, c, lo, hi in zip(CONTROL_NAMES, u, vehicle.u_min, vehicle.u_max)
+                  if not lo < c < hi]
         rows.append({'speed_kt': float(kt), **{k: float(val) for (k, _), val
-                                                in zip(TRIM_KEYS, values)}, **extra})
+                                                in zip(TRIM_KEYS, values)}, **extra,
+                     'beyond_travel': beyond})
     return rows
 
 
@@ -56,12 +61,14 @@ def trim_section(rows: list[dict], source: str, decimals: int = 2) -> str:
 
 def format_rows(rows: list[dict]) -> str:
     """trim_rows as a Markdown table."""
-    keys = [k for k in rows[0]]
+    keys = [k for k in rows[0] if k != 'beyond_travel']
     names = {'speed_kt': 'speed [kt]', 'pitch_deg': 'pitch [deg]', 'roll_deg': 'roll [deg]',
              'power_kW': 'power [kW]',
              **{TRIM_KEYS[2 + i][0]: f'{n} [deg]' for i, n in enumerate(CONTROL_NAMES)}}
-    out = ['| ' + ' | '.join(names[k] for k in keys) + ' |',
-           '|' + '---|' * len(keys)]
-    out += ['| ' + ' | '.join(f'{r[k]:.2f}' if k != 'speed_kt' else f'{r[k]:g}' for k in keys)
-            + ' |' for r in rows]
+    out = ['| ' + ' | '.join(names[k] for k in keys) + ' | within travel |',
+           '|' + '---|' * (len(keys) + 1)]
+    out += ['| ' + ' | '.join(f'{round(r[k], 2) + 0.0:.2f}' if k != 'speed_kt'
+                              else f'{r[k]:g}' for k in keys)
+            + f" | {'no: ' + ', '.join(r['beyond_travel']) if r['beyond_travel'] else 'yes'} |"
+            for r in rows]
     return '\n'.join(out) + '\n'
