@@ -65,7 +65,7 @@ def test_cli_reports_divergence(tmp_path, cdir, capsys):
     assert main(['sim', 'hover', *args]) == 3
     assert 'flight ended lost_control' in capsys.readouterr().err
     scen = yaml.safe_load((cdir / 'scenarios' / 'hover.yaml').read_text())
-    scen['heli_traj']['ros__parameters']['scenario']['ground_alt_m'] = -1.0e7
+    scen['heli_traj']['ros__parameters']['scenario']['ground_alt_m'] = -9.0e3
     deep = tmp_path / 'hover_deep.yaml'
     deep.write_text(yaml.safe_dump(scen))
     code = main(['sim', str(deep), *args])

@@ -5,7 +5,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from heli_common.config import ConfigError, config_dir
-from heli_common.scenario import Scenario, load_scenario, scenario_path
+from heli_common.scenario import MAX_DURATION_S, Scenario, load_scenario, scenario_path
 from heli_common.schema import NODES, load_node_parameters, preset_file
 from heli_common.vehicle import VehicleParams, load_vehicle
 from heli_fast_ctrl.law import FastGains
@@ -58,8 +58,9 @@ class Settings:
         """The same flight, ending after duration_s [s] (None: the scenario's own)."""
         if duration_s is None:
             return self
-        if not duration_s > 0.0:
-            raise ConfigError(f'duration must be positive, got {duration_s} s')
+        if not 0.0 < duration_s <= MAX_DURATION_S:
+            raise ConfigError(f'--duration must be within (0, {MAX_DURATION_S:g}] s, got '
+                              f'{duration_s} s')
         return replace(self, scenario=replace(self.scenario, duration_s=float(duration_s)))
 
 

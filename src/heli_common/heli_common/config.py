@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from pathlib import Path
 from typing import Any, Iterable
 
@@ -29,16 +30,60 @@ class ConfigError(ValueError):
     """A configuration value is missing, misspelled, of the wrong type or out of range."""
 
 
+#: Largest configuration file read [bytes] (the biggest shipped one is a few kB).
+MAX_FILE_BYTES = 1 << 20
+
+
+class StrictLoader(yaml.SafeLoader):
+    """PyYAML's safe loader with two differences, so that a file means what ROS 2 reads:
+    numbers in exponent form without a dot or an exponent sign (``1e3``, ``2.5e-3`` is
+    already a float) are floats, as in YAML 1.2 and ROS's parameter parser (PyYAML's
+    YAML 1.1 makes them strings); and a key given twice in one mapping is an error (PyYAML
+    keeps the last silently)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f'key {key!r} given twice (first on line {seen[key] + 1})',
+                    key_node.start_mark)
+            seen[key] = key_node.start_mark.line
+        return super().construct_mapping(node, deep=deep)
+
+
+StrictLoader.add_implicit_resolver(
+    'tag:yaml.org,2002:float',
+    re.compile(r'^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$'),
+    list('-+0123456789.'))
+
+
 def load_yaml(path: str | os.PathLike) -> Any:
-    """Parse a YAML file; a missing or malformed file is a ConfigError naming it."""
+    """Parse a YAML file (StrictLoader); a missing, unreadable, oversized, non-UTF-8 or
+    malformed file is a one-line ConfigError naming it (and the line and column)."""
     path = os.fspath(path)
     try:
+        size = os.path.getsize(path)
+        if os.path.isdir(path):
+            raise ConfigError(f'{path}: a directory, not a YAML file')
+        if size > MAX_FILE_BYTES:
+            raise ConfigError(f'{path}: {size} bytes, above the {MAX_FILE_BYTES} bytes a '
+                              'configuration file may have')
         with open(path, encoding='utf-8') as f:
-            return yaml.safe_load(f)
+            return yaml.load(f, Loader=StrictLoader)
     except FileNotFoundError:
         raise ConfigError(f'{path}: file not found') from None
+    except PermissionError:
+        raise ConfigError(f'{path}: not readable (permission denied)') from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f'{path}: not UTF-8 text (byte {exc.start}: {exc.reason})') from None
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark
+        where = f'{path}:{mark.line + 1}:{mark.column + 1}' if mark is not None else path
+        raise ConfigError(f'{where}: not valid YAML: {exc.problem}') from None
     except yaml.YAMLError as exc:
-        raise ConfigError(f'{path}: not valid YAML: {exc}') from None
+        raise ConfigError(f'{path}: not valid YAML: {" ".join(str(exc).split())}') from None
 
 
 def ros_parameters(path: str | os.PathLike, node_name: str) -> 'Section':

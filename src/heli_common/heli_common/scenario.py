@@ -89,6 +89,15 @@ class Manoeuvre:
     ramp_time_s: float = 0.0
 
 
+#: Bounds of a scenario (beyond them a flight means nothing here, or costs what no run
+#: should: the batch simulator keeps every sample, about 0.25 GB per simulated hour).
+MAX_DURATION_S = 3600.0       #: flight duration [s]
+MAX_DISTANCE_M = 1.0e5        #: |north|, |east| of a waypoint [m]
+MAX_ALTITUDE_M = 1.0e4        #: |altitude| of a waypoint or the ground [m]
+MAX_SPEED_KT = 250.0          #: waypoint speed [kt]
+MAX_WIND_MPS = 100.0          #: each steady-wind component [m/s]
+
+
 #: ADS-33E mission task elements a scenario can declare (``mte``; their performance
 #: standards: heli_analysis.verdict.MTE_STANDARDS).
 MTE_KINDS = ('hover', 'slalom')
@@ -123,20 +132,21 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
     s = root.section('scenario')
     name = s.text('name')
     description = s.text('description')
-    duration = s.number('duration_s', lo=0.0, lo_open=True)
+    duration = s.number('duration_s', lo=0.0, lo_open=True, hi=MAX_DURATION_S)
     settle = s.number('settle_time_s', lo=0.0)
     if settle >= duration:
         raise s.error('settle_time_s', f'must be below duration_s ({duration}), got {settle}')
-    n = s.numbers('waypoints_n_m')
+    n = s.numbers('waypoints_n_m', lo=-MAX_DISTANCE_M, hi=MAX_DISTANCE_M)
     k = len(n)
-    e = s.numbers('waypoints_e_m', length=k)
-    alt = s.numbers('waypoints_alt_m', length=k)
-    speeds_kt = s.numbers('speeds_kt', length=k, lo=0.0)
+    e = s.numbers('waypoints_e_m', length=k, lo=-MAX_DISTANCE_M, hi=MAX_DISTANCE_M)
+    alt = s.numbers('waypoints_alt_m', length=k, lo=-MAX_ALTITUDE_M, hi=MAX_ALTITUDE_M)
+    speeds_kt = s.numbers('speeds_kt', length=k, lo=0.0, hi=MAX_SPEED_KT)
     if k > 1 and min(speeds_kt) <= 0.0:
         raise s.error('speeds_kt', 'must all be > 0 when there is more than one waypoint')
     heading = math.radians(s.number('hold_heading_deg'))
-    offset = s.numbers('initial_offset_ned_m', length=3)
-    ground = s.number('ground_alt_m') if s.has('ground_alt_m') else 0.0
+    offset = s.numbers('initial_offset_ned_m', length=3, lo=-1e3, hi=1e3)
+    ground = (s.number('ground_alt_m', lo=-MAX_ALTITUDE_M, hi=MAX_ALTITUDE_M)
+              if s.has('ground_alt_m') else 0.0)
     mte = s.text('mte', choices=MTE_KINDS) if s.has('mte') else None
     if min(alt) <= ground:
         key = 'ground_alt_m' if s.has('ground_alt_m') else 'waypoints_alt_m'
@@ -171,7 +181,8 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
     if s.has('wind'):
         w = s.section('wind')
         try:
-            wind = WindParams(w.numbers('steady_ned_mps', length=3),
+            wind = WindParams(w.numbers('steady_ned_mps', length=3, lo=-MAX_WIND_MPS,
+                                        hi=MAX_WIND_MPS),
                               w.text('turbulence', choices=tuple(W20_KT)),
                               w.integer('seed', lo=0),
                               w.number('min_speed_mps', lo=0.0, lo_open=True))

@@ -290,12 +290,51 @@ def _rule_gains(values: dict, where: str) -> None:
         raise ConfigError(f'{where}: gains.poles: real part must be negative, got {re}')
 
 
+def sampled_radius(kp: float, kd: float, ki: float, period_s: float) -> float:
+    """Spectral radius of the loop s^2 + kd s + kp (+ ki / s) on a double integrator
+    sampled with a zero-order hold at period_s [s]: the error e and its rate under the
+    held acceleration u = -kp e - kd e_dot - ki z, with z += e period_s as the slow law
+    integrates. Below 1: the sampled loop is stable (a necessary condition: the real loop
+    has the rest of the plant and the other loop in it)."""
+    import numpy as np
+    T = period_s
+    A = np.array([[1.0, T], [0.0, 1.0]])
+    B = np.array([[0.5 * T * T], [T]])
+    if ki > 0.0:
+        A = np.block([[A, np.zeros((2, 1))], [np.array([[T, 0.0, 1.0]])]])
+        B = np.vstack([B, [[0.0]]])
+        K = np.array([[kp, kd, ki]])
+    else:
+        K = np.array([[kp, kd]])
+    return float(max(abs(np.linalg.eigvals(A - B @ K))))
+
+
+def _rule_sampled(values: dict, where: str) -> None:
+    """Every loop in force must be stable as sampled at its node's rate (the fast loop per
+    axis when axes.enabled; the slow loop with its integral)."""
+    slow = 'integral.ki' in values
+    period = 1.0 / values['rates.slow_hz' if slow else 'rates.fast_hz']
+    kp, kd = pd_gains(values)
+    form = {'gains': 'gains.kd', 'poles': 'gains.poles', 'damping': 'gains.zeta'}
+    pairs = [(form[values['gains.mode']], kp, kd)]
+    if not slow and values['axes.enabled']:
+        pairs = [(f'axes.kd[{i}] ({axis})', a, b) for i, (axis, a, b) in enumerate(
+            zip(('roll', 'pitch', 'yaw'), values['axes.kp'], values['axes.kd']))]
+    ki = values['integral.ki'] if slow else 0.0
+    for key, a, b in pairs:
+        r = sampled_radius(a, b, ki, period)
+        if not r < 1.0:
+            raise ConfigError(f'{where}: {key}: the loop kp {a:g}, kd {b:g}'
+                              f'{f", ki {ki:g}" if ki else ""} is unstable sampled at '
+                              f'{1.0 / period:g} Hz (discrete pole radius {r:.3g} >= 1)')
+
+
 RULES: dict[str, tuple[Callable[[dict, str], None], ...]] = {
     'heli_traj': (_rule_rates, _rule_horizon),
     'heli_plant': (_rule_rates,),
     'heli_slow_ctrl': (_rule_rates, _rule_blend, _rule_feedforward, _rule_integral,
-                       _rule_priority, _rule_gains),
-    'heli_fast_ctrl': (_rule_rates, _rule_gains),
+                       _rule_priority, _rule_gains, _rule_sampled),
+    'heli_fast_ctrl': (_rule_rates, _rule_gains, _rule_sampled),
 }
 
 

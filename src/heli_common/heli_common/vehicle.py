@@ -203,14 +203,12 @@ def vehicle_from_section(sec: Section) -> VehicleParams:
     for k in CONTROL_DERIVATIVES:
         if any(abs(v) < 1e-9 for v in table[k]):
             raise dsec.error(DERIVATIVES[k][0], 'control derivative must not be zero')
+        if len({v > 0.0 for v in table[k]}) > 1:  # interpolation would cross zero between
+            raise dsec.error(DERIVATIVES[k][0], 'control derivative changes sign over the '
+                             f'schedule ({list(table[k])}): it would pass through zero, where '
+                             'the controllers divide by it')
     if coupling is not None:
-        for i, (lda, mde, lde, mda) in enumerate(zip(table[LDA], table[MDE], *coupling)):
-            det = lda * mde - lde * mda  # the cyclic's control power with the coupling
-            if not det * lda * mde > 0.0 or abs(det) < 0.1 * abs(lda * mde):
-                raise dsec.error('L_delta_e', f'at {speeds_kt[i]:g} kt the coupling leaves '
-                                 f'{det / (lda * mde):.3g} of the cyclic control power '
-                                 '(L_delta_a M_delta_e - L_delta_e M_delta_a must keep the '
-                                 'sign and at least 10 %)')
+        _check_coupling(dsec, speeds_kt, table, coupling)
     tau = sec.number('engine_time_constant_s', lo=0.0)
     sec.text('engine_source')
     csec = sec.section('controls')
@@ -236,6 +234,23 @@ def vehicle_from_section(sec: Section) -> VehicleParams:
         table=tuple(tuple(r) for r in table), engine_tau_s=tau,
         u_min=tuple(u_min), u_max=tuple(u_max), u_rate_max=tuple(rate),
         u_trim_ref=tuple(trim), trim=schedule, coupling=coupling)
+
+
+def _check_coupling(dsec: Section, speeds_kt, table, coupling) -> None:
+    """The cyclic block keeps the sign of its control power, and at least 10 % of it, all
+    over the schedule (at the breakpoints and at 20 points inside each segment: the
+    determinant of interpolated values is quadratic between breakpoints)."""
+    rows = (table[LDA], table[MDE], coupling[0], coupling[1])
+    for i in range(len(speeds_kt)):
+        for w in ([0.0] if i + 1 == len(speeds_kt) else [k / 20.0 for k in range(20)]):
+            lda, mde, lde, mda = (r[i] + w * (r[min(i + 1, len(r) - 1)] - r[i]) for r in rows)
+            det = lda * mde - lde * mda  # the cyclic's control power with the coupling
+            if not det * lda * mde > 0.0 or abs(det) < 0.1 * abs(lda * mde):
+                kt = speeds_kt[i] + w * (speeds_kt[min(i + 1, len(speeds_kt) - 1)] - speeds_kt[i])
+                raise dsec.error('L_delta_e', f'at {kt:g} kt the coupling with M_delta_a '
+                                 f'leaves {det / (lda * mde):.3g} of the cyclic control power '
+                                 '(L_delta_a M_delta_e - L_delta_e M_delta_a must keep the '
+                                 'sign and at least 10 %)')
 
 
 def _trim_schedule(sec: Section, u_min, u_max) -> TrimSchedule:
