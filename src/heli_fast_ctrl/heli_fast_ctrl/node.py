@@ -37,7 +37,7 @@ class FastNode(ControllerNode):
 
     def parse_upstream(self, msg):
         t, pos, vel, acc = convert.named_fields(msg, topics.ATTITUDE_CMD_NAMES)
-        return t, (pos, vel, acc), all(math.isfinite(v) for v in pos + vel + acc)
+        return t, (pos, vel, acc)
 
     def tick(self, t: int, x: np.ndarray, realtime: bool):
         c_stamp, c = self.inputs.latest(None if realtime else t)

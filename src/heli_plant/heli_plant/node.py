@@ -14,8 +14,6 @@ control.
 """
 from __future__ import annotations
 
-import math
-
 from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -73,11 +71,15 @@ class PlantNode(LoopNode):
             self.get_logger().info(
                 f'scenario {self.scenario.name}, vehicle {self.vehicle.name}, real time')
 
+    def now_ns(self) -> int:
+        """The plant's own time [ns] (it owns the clock in lockstep)."""
+        return self.t if self.lockstep else super().now_ns()
+
     def on_controls(self, msg):
-        t, u = convert.msg_to_controls(msg)
-        if not all(math.isfinite(v) for v in u):
-            self.report(self.t, convert.ERROR, 'non-finite control command received: ignored')
+        got = self.receive('controls', convert.msg_to_controls, msg)
+        if got is None:
             return
+        t, u = got
         if not self.controls.put(t, u):
             self.report(self.t, convert.ERROR, f'two different controls stamped {t * 1e-9:.3f} s: '
                         'another publisher on the topic? kept the first', every_ns=0)

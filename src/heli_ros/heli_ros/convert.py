@@ -1,5 +1,11 @@
 """Conversions between the graph's messages and the core's values (SI, NED/FRD), stamps,
-and the diagnostics message. Frames and names are those of :mod:`heli_ros.topics`."""
+and the diagnostics message. Frames and names are those of :mod:`heli_ros.topics`.
+
+Every ``msg_to_*`` reader is the one validation path of its message type: it checks what
+it receives (frame ids, joint names, array lengths, finiteness, unit quaternions, point
+counts and times going forward) and raises :class:`MessageError` naming what is wrong,
+so that a node can reject a message and keep its last good input
+(heli_ros.loop_node.LoopNode.receive) instead of dying on it."""
 from __future__ import annotations
 
 import math
@@ -17,6 +23,25 @@ from heli_common.rotations import L_BI
 from heli_common.state import ATT, PHI, POS, PSI, RATES, RIGID_BODY_SIZE, THETA, VEL
 
 from .topics import BODY_FRAME, CONTROLS_NAMES, WORLD_FRAME
+
+
+class MessageError(ValueError):
+    """A received message the graph cannot use (the reason in the text)."""
+
+
+#: Most points a path message may have (the trajectory node sends 21).
+MAX_PATH_POINTS = 10_000
+
+
+def _finite(what: str, values) -> None:
+    if not all(math.isfinite(v) for v in values):
+        raise MessageError(f'non-finite {what}')
+
+
+def _unit(what: str, q) -> None:
+    n = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w)
+    if not abs(n - 1.0) < 1e-3:  # also NaN
+        raise MessageError(f'{what} is not a unit quaternion (norm {n:.6g})')
 
 
 # -- time ---------------------------------------------------------------------------
@@ -77,8 +102,9 @@ def msg_to_state(m: Odometry) -> tuple[int, np.ndarray]:
 
     The engine-lag state is the plant's own and is not on the wire."""
     if m.header.frame_id != WORLD_FRAME or m.child_frame_id != BODY_FRAME:
-        raise ValueError(f'state frames must be {WORLD_FRAME}/{BODY_FRAME}, got '
-                         f'{m.header.frame_id!r}/{m.child_frame_id!r}')
+        raise MessageError(f'state frames must be {WORLD_FRAME}/{BODY_FRAME}, got '
+                           f'{m.header.frame_id!r}/{m.child_frame_id!r}')
+    _unit('state orientation', m.pose.pose.orientation)
     p = m.pose.pose.position
     att = euler_from_quaternion(m.pose.pose.orientation)
     lin, ang = m.twist.twist.linear, m.twist.twist.angular
@@ -87,6 +113,7 @@ def msg_to_state(m: Odometry) -> tuple[int, np.ndarray]:
     x[VEL] = L_BI(*att).T @ np.array([lin.x, lin.y, lin.z])
     x[ATT] = att
     x[RATES] = ang.x, ang.y, ang.z
+    _finite('state', x)
     return from_stamp(m.header.stamp), x
 
 
@@ -116,20 +143,34 @@ def horizon_to_msg(t0_ns: int, step_ns: int, p: np.ndarray, v: np.ndarray, a: np
 
 
 def msg_to_horizon_arrays(m: MultiDOFJointTrajectory):
-    """MultiDOFJointTrajectory -> (stamp [ns], times [s], p, v, a, psi (unwrapped))."""
-    if m.header.frame_id != WORLD_FRAME or not m.points:
-        raise ValueError(f'path must be in {WORLD_FRAME} with at least one point')
+    """MultiDOFJointTrajectory -> (stamp [ns], times [s], p, v, a, psi (unwrapped)): in
+    map_ned, 1 to MAX_PATH_POINTS points, times strictly increasing from the stamp, each
+    point with one transform (unit rotation), velocity and acceleration, all finite."""
+    if m.header.frame_id != WORLD_FRAME:
+        raise MessageError(f'path must be in {WORLD_FRAME}, got {m.header.frame_id!r}')
+    if not 1 <= len(m.points) <= MAX_PATH_POINTS:
+        raise MessageError(f'path must have 1 to {MAX_PATH_POINTS} points, got {len(m.points)}')
     t0 = from_stamp(m.header.stamp)
     times, p, v, a, psi = [], [], [], [], []
-    for pt in m.points:
+    for k, pt in enumerate(m.points):
+        if not (len(pt.transforms) >= 1 and len(pt.velocities) >= 1
+                and len(pt.accelerations) >= 1):
+            raise MessageError(f'path point {k} lacks a transform, velocity or acceleration')
         times.append((t0 + from_stamp(pt.time_from_start)) * 1e-9)
+        if k and not times[k] > times[k - 1]:
+            raise MessageError(f'path point {k}: times must increase')
         tr = pt.transforms[0]
+        _unit(f'path point {k} rotation', tr.rotation)
         p.append((tr.translation.x, tr.translation.y, tr.translation.z))
         lv, la = pt.velocities[0].linear, pt.accelerations[0].linear
         v.append((lv.x, lv.y, lv.z))
         a.append((la.x, la.y, la.z))
         psi.append(euler_from_quaternion(tr.rotation)[2])
-    return t0, np.array(times), np.array(p), np.array(v), np.array(a), np.unwrap(psi)
+    out = np.array(times), np.array(p), np.array(v), np.array(a), np.unwrap(psi)
+    for what, arr in zip(('times', 'positions', 'velocities', 'accelerations', 'headings'),
+                         out):
+        _finite(f'path {what}', arr.ravel())
+    return (t0, *out)
 
 
 # -- air data: geometry_msgs/Vector3Stamped ------------------------------------------------
@@ -144,8 +185,10 @@ def air_data_to_msg(t_ns: int, wind_N: Sequence[float]) -> Vector3Stamped:
 
 def msg_to_air_data(m: Vector3Stamped) -> tuple[int, tuple[float, float, float]]:
     if m.header.frame_id != WORLD_FRAME:
-        raise ValueError(f'air data must be in {WORLD_FRAME}, got {m.header.frame_id!r}')
-    return from_stamp(m.header.stamp), (m.vector.x, m.vector.y, m.vector.z)
+        raise MessageError(f'air data must be in {WORLD_FRAME}, got {m.header.frame_id!r}')
+    w = (m.vector.x, m.vector.y, m.vector.z)
+    _finite('air data', w)
+    return from_stamp(m.header.stamp), w
 
 
 # -- named values: sensor_msgs/JointState --------------------------------------------
@@ -165,15 +208,23 @@ def joint_state(t_ns: int, names: Sequence[str], values: Sequence[float],
 
 
 def _indices(m: JointState, names: Sequence[str]) -> list[int]:
-    try:
-        return [list(m.name).index(n) for n in names]
-    except ValueError:
-        raise ValueError(f'expected joints {list(names)}, got {list(m.name)}') from None
+    """Where each of names sits in m (frame base_link_frd, the names each once, the
+    positions one per name), else MessageError."""
+    if m.header.frame_id != BODY_FRAME:
+        raise MessageError(f'joints must be in {BODY_FRAME}, got {m.header.frame_id!r}')
+    got = list(m.name)
+    if sorted(got) != sorted(names):
+        raise MessageError(f'expected joints {list(names)}, got {got[:8]}')
+    if len(m.position) != len(got):
+        raise MessageError(f'{len(m.position)} positions for {len(got)} joints')
+    return [got.index(n) for n in names]
 
 
 def named_values(m: JointState, names: Sequence[str]) -> tuple[int, list[float]]:
-    """(stamp [ns], positions in the order of names); a missing name is an error."""
-    return from_stamp(m.header.stamp), [float(m.position[i]) for i in _indices(m, names)]
+    """(stamp [ns], positions in the order of names, finite); see _indices."""
+    out = [float(m.position[i]) for i in _indices(m, names)]
+    _finite('joint positions', out)
+    return from_stamp(m.header.stamp), out
 
 
 def named_fields(m: JointState,
@@ -186,9 +237,12 @@ def named_fields(m: JointState,
         if len(arr) == 0:
             out.append([0.0] * len(names))
         elif len(arr) != len(m.name):
-            raise ValueError(f'JointState {what} has {len(arr)} entries for {len(m.name)} joints')
+            raise MessageError(f'JointState {what} has {len(arr)} entries for {len(m.name)} '
+                               'joints')
         else:
             out.append([float(arr[i]) for i in idx])
+    for what, vals in zip(('positions', 'velocities', 'efforts'), out[1:]):
+        _finite(f'joint {what}', vals)
     return tuple(out)
 
 

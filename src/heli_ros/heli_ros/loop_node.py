@@ -59,6 +59,9 @@ class LoopNode(Node):
         self._waiting_since: dict[str, float] = {}
         self.stale: dict[str, bool] = {}
         self._seen: set[str] = set()  # inputs that have arrived at least once
+        self._last_stamp: dict[str, int] = {}  # the newest accepted stamp per input [ns]
+        #: messages rejected per input (receive)
+        self.rejected: dict[str, int] = {}
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
 
     # -- parameters ------------------------------------------------------------------
@@ -111,6 +114,41 @@ class LoopNode(Node):
         return self.create_timer(period_s, callback, clock=self.wall)
 
     # -- diagnostics -----------------------------------------------------------------
+    def now_ns(self) -> int:
+        """The node's time [ns]: its clock (sim time in lockstep, wall time in real time)."""
+        return self.get_clock().now().nanoseconds
+
+    def receive(self, what: str, parse, msg):
+        """parse(msg) (a heli_ros.convert reader: (stamp_ns, ...)), or None when the message
+        is rejected: whatever the reader raises on what a message can contain (a
+        MessageError names it), or a stamp outside the window of this input: more than
+        ``max(input_timeout_s, 1 s)`` before the newest accepted (time going backwards, a
+        replay) or after the node's time (a clock of its own). Each rejection is counted
+        (``rejected``) and reported as an ERROR with the count; the node keeps its last
+        good input."""
+        last = self._last_stamp.get(what)
+        try:
+            out = parse(msg)
+        except (convert.MessageError, ValueError, IndexError, TypeError, AttributeError,
+                OverflowError, ZeroDivisionError) as exc:
+            return self._reject(what, str(exc) or type(exc).__name__, last)
+        t = out[0]
+        window = int(max(self.params['input_timeout_s'], 1.0) * 1e9)
+        now = self.now_ns()
+        if t < 0 or (last is not None and t < last - window) or t > max(now, last or 0) + window:
+            return self._reject(what, f'stamp {t * 1e-9:.3f} s outside the window (newest '
+                                f'accepted {(last or 0) * 1e-9:.3f} s, node time '
+                                f'{now * 1e-9:.3f} s, +/- {window * 1e-9:g} s)', last)
+        self._last_stamp[what] = t if last is None else max(t, last)
+        return out
+
+    def _reject(self, what: str, reason: str, last: int | None) -> None:
+        n = self.rejected.get(what, 0) + 1
+        self.rejected[what] = n
+        self.report(last or 0, convert.ERROR, f'{what} rejected ({n} so far): {reason}',
+                    {'rejected': n}, every_ns=0)
+        return None
+
     def report(self, t_ns: int, level: bytes, message: str, values: dict | None = None,
                every_ns: int = 1_000_000_000) -> None:
         """Publish the node's status on a change of level or message, else once per
@@ -155,7 +193,8 @@ class ControllerNode(LoopNode):
     """A loop that ticks on the plant state and one upstream input (the slow loop on the
     path, the fast loop on the attitude command).
 
-    Subclasses give ``parse_upstream(msg) -> (stamp_ns, value, finite)``,
+    Subclasses give ``parse_upstream(msg) -> (stamp_ns, value)`` (a checked reader: it
+    raises heli_ros.convert.MessageError on a message it cannot use),
     ``tick(t_ns, x, realtime)`` and ``rebuild()`` (gains etc. from ``self.params``)."""
 
     def __init__(self, kind: str, rate_key: str, upstream_rate_key: str,
@@ -189,10 +228,10 @@ class ControllerNode(LoopNode):
 
     def on_state(self, msg) -> None:
         import numpy as np
-        t, x = convert.msg_to_state(msg)
-        if not np.all(np.isfinite(x)):
-            self.report(t, convert.ERROR, 'non-finite state received: ignored')
+        got = self.receive('state', convert.msg_to_state, msg)
+        if got is None:
             return
+        t, x = got
         self.last_state = (t, x)
         if self.lockstep and t % self.period == 0:
             if t in self.pending and not np.array_equal(self.pending[t], x):
@@ -203,10 +242,10 @@ class ControllerNode(LoopNode):
             self.process()
 
     def on_upstream(self, msg) -> None:
-        t, value, finite = self.parse_upstream(msg)
-        if not finite:
-            self.report(t, convert.ERROR, f'non-finite {self.upstream_name} received: ignored')
+        got = self.receive(self.upstream_name, self.parse_upstream, msg)
+        if got is None:
             return
+        t, value = got
         if not self.inputs.put(t, value):
             self.report(t, convert.ERROR, f'two different {self.upstream_name} messages stamped '
                         f'{t * 1e-9:.3f} s: another publisher on the topic? kept the first',
@@ -215,10 +254,10 @@ class ControllerNode(LoopNode):
             self.process()
 
     def on_air_data(self, msg) -> None:
-        t, w = convert.msg_to_air_data(msg)
-        if not all(math.isfinite(v) for v in w):
-            self.report(t, convert.ERROR, 'non-finite air data received: ignored')
+        got = self.receive('air data', convert.msg_to_air_data, msg)
+        if got is None:
             return
+        t, w = got
         self.air.put(t, w)
         if self.lockstep:
             self.process()

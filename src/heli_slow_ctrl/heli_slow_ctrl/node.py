@@ -42,8 +42,7 @@ class SlowNode(ControllerNode):
 
     def parse_upstream(self, msg):
         t0, times, p, v, a, psi = convert.msg_to_horizon_arrays(msg)
-        finite = all(np.all(np.isfinite(z)) for z in (p, v, a, psi))
-        return t0, Horizon(times, p, v, a, psi), finite
+        return t0, Horizon(times, p, v, a, psi)
 
     def tick(self, t: int, x: np.ndarray, realtime: bool):
         h_stamp, h = self.inputs.latest(None if realtime else t)

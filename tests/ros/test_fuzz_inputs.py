@@ -1,0 +1,181 @@
+"""No message can kill a node (issue 16, item 1): property-based fuzzing of every message
+the nodes subscribe to, fed straight into the subscription callbacks of in-process nodes.
+Every malformed message is rejected and counted (``LoopNode.rejected``), never raised; a
+well-formed one still goes through after any number of bad ones."""
+import pytest
+
+rclpy = pytest.importorskip('rclpy')
+from domains import fresh_domain  # noqa: E402
+from geometry_msgs.msg import Transform, Twist, Vector3Stamped  # noqa: E402
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+from nav_msgs.msg import Odometry  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+from trajectory_msgs.msg import (  # noqa: E402
+    MultiDOFJointTrajectory,
+    MultiDOFJointTrajectoryPoint,
+)
+
+from heli_fast_ctrl.node import FastNode  # noqa: E402
+from heli_plant.node import PlantNode  # noqa: E402
+from heli_ros import convert, topics  # noqa: E402
+from heli_slow_ctrl.node import SlowNode  # noqa: E402
+
+EXAMPLES = 1000
+FUZZ = settings(max_examples=EXAMPLES, deadline=None, derandomize=True,
+                suppress_health_check=list(HealthCheck))
+floats = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=64),
+                   st.floats(-10.0, 10.0), st.just(0.0))
+frames = st.sampled_from(['map_ned', 'base_link_frd', '', 'map', 'base_link', 'x' * 300])
+stamps = st.tuples(st.integers(-5, 2**31 - 1), st.integers(0, 999_999_999))
+
+
+def _stamp(msg, s):
+    msg.header.stamp.sec, msg.header.stamp.nanosec = s
+
+
+@st.composite
+def joint_states(draw, names):
+    pool = list(names) + ['roll', 'lateral_cyclic', 'bogus', '']
+    m = JointState()
+    _stamp(m, draw(stamps))
+    m.header.frame_id = draw(frames)
+    n = draw(st.integers(0, 8))
+    m.name = draw(st.one_of(st.just(list(names)), st.lists(st.sampled_from(pool), max_size=n)))
+    k = len(m.name)
+    for field in ('position', 'velocity', 'effort'):
+        size = draw(st.one_of(st.just(k), st.integers(0, 9)))
+        setattr(m, field, [draw(floats) for _ in range(size)])
+    return m
+
+
+@st.composite
+def odometries(draw):
+    m = Odometry()
+    _stamp(m, draw(stamps))
+    m.header.frame_id = draw(frames)
+    m.child_frame_id = draw(frames)
+    p, q = m.pose.pose.position, m.pose.pose.orientation
+    p.x, p.y, p.z = draw(floats), draw(floats), draw(floats)
+    q.x, q.y, q.z, q.w = (draw(st.one_of(floats, st.just(1.0))) for _ in range(4))
+    t = m.twist.twist
+    for v in (t.linear, t.angular):
+        v.x, v.y, v.z = draw(floats), draw(floats), draw(floats)
+    return m
+
+
+@st.composite
+def paths(draw):
+    m = MultiDOFJointTrajectory()
+    _stamp(m, draw(stamps))
+    m.header.frame_id = draw(frames)
+    m.joint_names = draw(st.lists(frames, max_size=2))
+    for _ in range(draw(st.integers(0, 5))):
+        pt = MultiDOFJointTrajectoryPoint()
+        for field, typ in (('transforms', Transform), ('velocities', Twist),
+                           ('accelerations', Twist)):
+            items = []
+            for _ in range(draw(st.integers(0, 2))):
+                item = typ()
+                vec = item.translation if typ is Transform else item.linear
+                vec.x, vec.y, vec.z = draw(floats), draw(floats), draw(floats)
+                if typ is Transform:
+                    r = item.rotation
+                    r.x, r.y, r.z, r.w = (draw(st.one_of(floats, st.just(1.0)))
+                                          for _ in range(4))
+                items.append(item)
+            setattr(pt, field, items)
+        pt.time_from_start.sec = draw(st.integers(-3, 5))
+        pt.time_from_start.nanosec = draw(st.integers(0, 999_999_999))
+        m.points.append(pt)
+    return m
+
+
+@st.composite
+def air_data(draw):
+    m = Vector3Stamped()
+    _stamp(m, draw(stamps))
+    m.header.frame_id = draw(frames)
+    m.vector.x, m.vector.y, m.vector.z = draw(floats), draw(floats), draw(floats)
+    return m
+
+
+@pytest.fixture(scope='module')
+def nodes(cdir):
+    ctx = rclpy.Context()
+    args = ['--ros-args', '--params-file', str(cdir / 'heli.yaml'), '--params-file',
+            str(cdir / 'presets' / 'default.yaml'), '-p', 'scenario:=slalom']
+    rclpy.init(context=ctx, args=args, domain_id=fresh_domain())
+    made = {'plant': PlantNode(context=ctx), 'slow': SlowNode(context=ctx),
+            'fast': FastNode(context=ctx)}
+    try:
+        yield made
+    finally:
+        for n in made.values():
+            n.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+
+
+def _feeds(node, what, callback, msg, reader):
+    """Feed msg; it must be accepted (the reader takes it and the count stays) or rejected
+    (counted), never raise."""
+    before = node.rejected.get(what, 0)
+    try:
+        reader(msg)
+        valid = True
+    except convert.MessageError:
+        valid = False
+    callback(msg)
+    after = node.rejected.get(what, 0)
+    if not valid:
+        assert after == before + 1
+    return after - before
+
+
+CASES = {
+    'controls': ('plant', 'on_controls', lambda: joint_states(topics.CONTROLS_NAMES),
+                 convert.msg_to_controls),
+    'state (slow)': ('slow', 'on_state', odometries, convert.msg_to_state),
+    'path': ('slow', 'on_upstream', paths, convert.msg_to_horizon_arrays),
+    'air data': ('slow', 'on_air_data', air_data, convert.msg_to_air_data),
+    'state (fast)': ('fast', 'on_state', odometries, convert.msg_to_state),
+    'attitude command': ('fast', 'on_upstream',
+                         lambda: joint_states(topics.ATTITUDE_CMD_NAMES),
+                         lambda m: convert.named_fields(m, topics.ATTITUDE_CMD_NAMES)),
+}
+KIND = {'controls': 'controls', 'state (slow)': 'state', 'path': 'path',
+        'air data': 'air data', 'state (fast)': 'state', 'attitude command': 'attitude command'}
+
+
+@pytest.mark.parametrize('case', list(CASES))
+def test_no_message_kills_a_node(nodes, case):
+    who, cb, strategy, reader = CASES[case]
+    node = nodes[who]
+    what = KIND[case]
+    seen = {'rejected': 0, 'n': 0}
+
+    @FUZZ
+    @given(strategy())
+    def feed(msg):
+        seen['rejected'] += _feeds(node, what, getattr(node, cb), msg, reader)
+        seen['n'] += 1
+    feed()
+    assert seen['n'] >= EXAMPLES
+    assert seen['rejected'] > EXAMPLES // 2  # most fuzzed messages are malformed
+    assert node.rejected[what] >= seen['rejected']
+
+
+def test_a_good_message_still_goes_through(nodes):
+    """After the fuzzing, well-formed messages stamped after the newest accepted one are
+    taken (air data on the slow node, an attitude command on the fast node)."""
+    slow, fast = nodes['slow'], nodes['fast']
+    t = slow._last_stamp.get('air data', 0) + 1_000_000
+    before = slow.rejected.get('air data', 0)
+    slow.on_air_data(convert.air_data_to_msg(t, (1.0, 2.0, 3.0)))
+    assert slow.rejected.get('air data', 0) == before
+    assert slow.air.get(t) == (1.0, 2.0, 3.0)
+    t = fast._last_stamp.get('attitude command', 0) + 50_000_000
+    before = fast.rejected.get('attitude command', 0)
+    fast.on_upstream(convert.joint_state(t, topics.ATTITUDE_CMD_NAMES, (0.1, 0.0, 0.2, 0.01)))
+    assert fast.rejected.get('attitude command', 0) == before
+    assert fast.inputs.get(t)[0] == [0.1, 0.0, 0.2, 0.01]
