@@ -517,7 +517,8 @@ def test_colcon_build_installs_each_executable_under_lib_pkg(tmp_path):
 
 def test_real_time_mode_nothing_waits_and_stale_inputs_are_reported(ros, settings_for):
     """Without lockstep the fast loop runs on its wall timer with the latest inputs: with a
-    state but no attitude command it still publishes (level hold) and reports the stale input."""
+    fresh state but no attitude command it still publishes (level hold) and reports the stale
+    input."""
     s, x, _ = _trim_x(settings_for)
     ctx, ex, nodes = ros('lockstep:=false', 'input_timeout_s:=0.1')
     fast = _add(ex, nodes, FastNode(context=ctx))
@@ -525,9 +526,12 @@ def test_real_time_mode_nothing_waits_and_stale_inputs_are_reported(ros, setting
     probe = Probe(ctx, ex, nodes)
     probe.listen(topics.CONTROLS_TOPIC, JointState)
     probe.listen(topics.DIAGNOSTICS_TOPIC, DiagnosticArray)
-    now = fast.get_clock().now().nanoseconds
-    probe.publish(topics.STATE_TOPIC, Odometry, convert.state_to_msg(now, x))
-    probe.spin_until(lambda: len(probe.got[topics.CONTROLS_TOPIC]) >= 20)
+
+    def fresh_state_then_enough():  # a real-time plant keeps its state fresh
+        now = fast.get_clock().now().nanoseconds
+        probe.publish(topics.STATE_TOPIC, Odometry, convert.state_to_msg(now, x))
+        return len(probe.got[topics.CONTROLS_TOPIC]) >= 20
+    probe.spin_until(fresh_state_then_enough)
     stamps = sorted(probe.got[topics.CONTROLS_TOPIC])
     assert np.median(np.diff(stamps)) == pytest.approx(10 * MS, rel=0.3)  # 100 Hz wall timer
     assert any('stale' in st.message and st.level == convert.ERROR for st in probe.diag_messages())
@@ -613,3 +617,53 @@ def test_descriptors_are_the_schema(cls):
     finally:
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
+
+
+def _diag_until(probe, text, timeout=6.0):
+    probe.spin_until(lambda: any(text in s.message for s in probe.diag_messages()), timeout)
+    return [s for s in probe.diag_messages() if text in s.message]
+
+
+def test_real_time_plant_reports_missing_and_stale_controls(ros, settings_for):
+    """Real time: the plant says ERROR while no control comes (holding the last command),
+    and again when the controls stop."""
+    ctx, ex, nodes = ros('lockstep:=false', 'input_timeout_s:=0.2')
+    _add(ex, nodes, PlantNode(context=ctx))
+    probe = Probe(ctx, ex, nodes)
+    probe.listen(topics.DIAGNOSTICS_TOPIC, DiagnosticArray, key=lambda m: len(probe.got[
+        topics.DIAGNOSTICS_TOPIC]))
+    got = _diag_until(probe, 'no control received yet: holding the last command')
+    assert got[0].level == convert.ERROR
+    _, _, u0 = _trim_x(settings_for)
+    now = nodes[0].get_clock().now().nanoseconds
+    probe.publish(topics.CONTROLS_TOPIC, JointState, convert.controls_to_msg(now, u0))
+    got = _diag_until(probe, 'controls stale: holding the last command')
+    assert got[0].level == convert.ERROR and float(got[0].values[0].value) > 0.2
+
+
+def test_real_time_controller_reports_a_stale_state_and_a_second_plant(ros, settings_for):
+    """Real time: the fast loop stops ticking with an ERROR when the state stops, and
+    reports two publishers on /heli/state (a rogue plant) as an ERROR."""
+    ctx, ex, nodes = ros('lockstep:=false', 'input_timeout_s:=0.2')
+    fast = _add(ex, nodes, FastNode(context=ctx))
+    probe = Probe(ctx, ex, nodes)
+    probe.listen(topics.DIAGNOSTICS_TOPIC, DiagnosticArray, key=lambda m: len(probe.got[
+        topics.DIAGNOSTICS_TOPIC]))
+    _, x0, _ = _trim_x(settings_for)
+    probe.publish(topics.STATE_TOPIC, Odometry,
+                  convert.state_to_msg(fast.get_clock().now().nanoseconds, x0))
+    got = _diag_until(probe, 'state stale: not ticking')
+    assert got[0].level == convert.ERROR
+    rogue = rclpy.create_node('rogue_plant', context=ctx)
+    nodes.append(rogue)
+    ex.add_node(rogue)
+    pub = rogue.create_publisher(Odometry, topics.STATE_TOPIC, topics.LOCKSTEP_QOS)
+    t_end = time.monotonic() + 5.0
+    while time.monotonic() < t_end and not any(
+            '2 publishers on /heli/state' in d.message for d in probe.diag_messages()):
+        t = fast.get_clock().now().nanoseconds  # both publish; the node's own timer watches
+        probe.publish(topics.STATE_TOPIC, Odometry, convert.state_to_msg(t, x0))
+        pub.publish(convert.state_to_msg(t, x0))
+        ex.spin_once(timeout_sec=0.02)
+    got = _diag_until(probe, '2 publishers on /heli/state')
+    assert got[0].level == convert.ERROR

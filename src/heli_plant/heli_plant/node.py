@@ -60,6 +60,8 @@ class PlantNode(LoopNode):
         self.clock_pub = self.create_publisher(ClockMsg, topics.CLOCK_TOPIC, topics.CLOCK_QOS)
         self.controls_sub = self.create_subscription(JointState, topics.CONTROLS_TOPIC,
                                                      self.on_controls, topics.LOCKSTEP_QOS)
+        self.one_publisher(self.controls_sub, topics.CONTROLS_TOPIC)
+        self.controls_stamp = None  # the newest control taken [ns] (real time)
         if self.lockstep:
             self.grace_timer(self.advance)
             self.get_logger().info(
@@ -87,6 +89,7 @@ class PlantNode(LoopNode):
             self.advance()
         else:
             self.u_cmd = u
+            self.controls_stamp = t
 
     def publish_state(self, sat=(False,) * CONTROL_SIZE):
         self.air_pub.publish(convert.air_data_to_msg(self.t, self.air_wind))
@@ -157,7 +160,18 @@ class PlantNode(LoopNode):
                         'ended, the state is held', every_ns=0)
             return True
 
-        if any(sat):
+        stale_rt = None
+        if not self.lockstep:
+            self.watch_publishers(self.t)
+            since = self.controls_stamp if self.controls_stamp is not None else self.t_start
+            if self.t - since > self.params['input_timeout_s'] * 1e9:
+                stale_rt = (self.t - since) * 1e-9
+        if stale_rt is not None:
+            what = ('no control received yet' if self.controls_stamp is None
+                    else 'controls stale')
+            self.report(self.t, convert.ERROR, f'{what}: holding the last command',
+                        {'age_s': f'{stale_rt:.3f}'})
+        elif any(sat):
             names = [n for n, s in zip(CONTROL_NAMES, sat) if s]
             self.report(self.t, convert.WARN, 'saturated: ' + ', '.join(names))
         elif self.stale.get('controls'):
@@ -173,6 +187,7 @@ class PlantNode(LoopNode):
         if not self.started:
             self.started = True
             self.t = now
+            self.t_start = now
             self.t_end = self.t + self.t_end
             self.publish_state()
             return

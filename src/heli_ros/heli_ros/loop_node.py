@@ -62,6 +62,8 @@ class LoopNode(Node):
         self._last_stamp: dict[str, int] = {}  # the newest accepted stamp per input [ns]
         #: messages rejected per input (receive)
         self.rejected: dict[str, int] = {}
+        self._single: list = []  # (subscription, topic) that must have one publisher
+        self._publishers_checked = -math.inf
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
 
     # -- parameters ------------------------------------------------------------------
@@ -142,6 +144,28 @@ class LoopNode(Node):
         self._last_stamp[what] = t if last is None else max(t, last)
         return out
 
+    def one_publisher(self, subscription, topic: str) -> None:
+        """Watch that ``topic`` keeps a single publisher (watch_publishers)."""
+        self._single.append((subscription, topic))
+
+    def watch_publishers(self, t_ns: int) -> bool:
+        """At most once per second of node time: an ERROR for every watched topic with more
+        than one publisher (a second plant, a bag played into a running graph). True while
+        one has."""
+        if t_ns - self._publishers_checked < 1_000_000_000:
+            return self._crowded
+        self._publishers_checked = t_ns
+        crowded = [(topic, sub.get_publisher_count()) for sub, topic in self._single
+                   if sub.get_publisher_count() > 1]
+        self._crowded = bool(crowded)
+        for topic, n in crowded:
+            self.report(t_ns, convert.ERROR, f'{n} publishers on {topic}: another node '
+                        'publishes it (a second plant? a bag played into the graph?)',
+                        every_ns=0)
+        return self._crowded
+
+    _crowded = False
+
     def _reject(self, what: str, reason: str, last: int | None) -> None:
         n = self.rejected.get(what, 0) + 1
         self.rejected[what] = n
@@ -215,12 +239,14 @@ class ControllerNode(LoopNode):
         self.hold = None
         # the state last: discovery announces the inputs before the one the plant's start
         # counts (heli_ros.start)
-        self.create_subscription(typ, topic, self.on_upstream, topics.LOCKSTEP_QOS)
+        self.one_publisher(self.create_subscription(typ, topic, self.on_upstream,
+                                                    topics.LOCKSTEP_QOS), topic)
         if self.air is not None:
-            self.create_subscription(Vector3Stamped, topics.AIR_DATA_TOPIC,
-                                     self.on_air_data, topics.LOCKSTEP_QOS)
-        self.create_subscription(Odometry, topics.STATE_TOPIC, self.on_state,
-                                 topics.LOCKSTEP_QOS)
+            self.one_publisher(self.create_subscription(
+                Vector3Stamped, topics.AIR_DATA_TOPIC, self.on_air_data, topics.LOCKSTEP_QOS),
+                topics.AIR_DATA_TOPIC)
+        self.one_publisher(self.create_subscription(Odometry, topics.STATE_TOPIC, self.on_state,
+                                                    topics.LOCKSTEP_QOS), topics.STATE_TOPIC)
         if self.lockstep:
             self.grace_timer(self.process)
         else:
@@ -296,6 +322,13 @@ class ControllerNode(LoopNode):
         now = self.get_clock().now().nanoseconds
         if self.first_state_ns is None:
             self.first_state_ns = now
+        if self.watch_publishers(now):
+            return  # the ERROR stays up while a second publisher is there
+        age = now - self.last_state[0]
+        if age > self.params['input_timeout_s'] * 1e9:
+            self.report(now, convert.ERROR, 'state stale: not ticking (is the plant running?)',
+                        {'age_s': f'{age * 1e-9:.3f}'})
+            return
         if self.inputs.latest()[0] is None and \
                 now - self.first_state_ns < self.params['input_timeout_s'] * 1e9:
             self.report(now, convert.WARN, f'waiting for the first {self.upstream_name}')
