@@ -30,16 +30,25 @@ frames = st.sampled_from(['map_ned', 'base_link_frd', '', 'map', 'base_link', 'x
 stamps = st.tuples(st.integers(-5, 2**31 - 1), st.integers(0, 999_999_999))
 
 
-def _stamp(msg, s):
-    msg.header.stamp.sec, msg.header.stamp.nanosec = s
+def _header(draw, msg):
+    """msg with a fuzzed stamp and frame id."""
+    msg.header.stamp.sec, msg.header.stamp.nanosec = draw(stamps)
+    msg.header.frame_id = draw(frames)
+    return msg
+
+
+def _vec(draw, v):
+    v.x, v.y, v.z = draw(floats), draw(floats), draw(floats)
+
+
+def _quat(draw, q):
+    q.x, q.y, q.z, q.w = (draw(st.one_of(floats, st.just(1.0))) for _ in range(4))
 
 
 @st.composite
 def joint_states(draw, names):
     pool = list(names) + ['roll', 'lateral_cyclic', 'bogus', '']
-    m = JointState()
-    _stamp(m, draw(stamps))
-    m.header.frame_id = draw(frames)
+    m = _header(draw, JointState())
     n = draw(st.integers(0, 8))
     m.name = draw(st.one_of(st.just(list(names)), st.lists(st.sampled_from(pool), max_size=n)))
     k = len(m.name)
@@ -51,24 +60,18 @@ def joint_states(draw, names):
 
 @st.composite
 def odometries(draw):
-    m = Odometry()
-    _stamp(m, draw(stamps))
-    m.header.frame_id = draw(frames)
+    m = _header(draw, Odometry())
     m.child_frame_id = draw(frames)
-    p, q = m.pose.pose.position, m.pose.pose.orientation
-    p.x, p.y, p.z = draw(floats), draw(floats), draw(floats)
-    q.x, q.y, q.z, q.w = (draw(st.one_of(floats, st.just(1.0))) for _ in range(4))
-    t = m.twist.twist
-    for v in (t.linear, t.angular):
-        v.x, v.y, v.z = draw(floats), draw(floats), draw(floats)
+    _vec(draw, m.pose.pose.position)
+    _quat(draw, m.pose.pose.orientation)
+    _vec(draw, m.twist.twist.linear)
+    _vec(draw, m.twist.twist.angular)
     return m
 
 
 @st.composite
 def paths(draw):
-    m = MultiDOFJointTrajectory()
-    _stamp(m, draw(stamps))
-    m.header.frame_id = draw(frames)
+    m = _header(draw, MultiDOFJointTrajectory())
     m.joint_names = draw(st.lists(frames, max_size=2))
     for _ in range(draw(st.integers(0, 5))):
         pt = MultiDOFJointTrajectoryPoint()
@@ -77,12 +80,9 @@ def paths(draw):
             items = []
             for _ in range(draw(st.integers(0, 2))):
                 item = typ()
-                vec = item.translation if typ is Transform else item.linear
-                vec.x, vec.y, vec.z = draw(floats), draw(floats), draw(floats)
+                _vec(draw, item.translation if typ is Transform else item.linear)
                 if typ is Transform:
-                    r = item.rotation
-                    r.x, r.y, r.z, r.w = (draw(st.one_of(floats, st.just(1.0)))
-                                          for _ in range(4))
+                    _quat(draw, item.rotation)
                 items.append(item)
             setattr(pt, field, items)
         pt.time_from_start.sec = draw(st.integers(-3, 5))
@@ -93,10 +93,8 @@ def paths(draw):
 
 @st.composite
 def air_data(draw):
-    m = Vector3Stamped()
-    _stamp(m, draw(stamps))
-    m.header.frame_id = draw(frames)
-    m.vector.x, m.vector.y, m.vector.z = draw(floats), draw(floats), draw(floats)
+    m = _header(draw, Vector3Stamped())
+    _vec(draw, m.vector)
     return m
 
 
