@@ -177,3 +177,38 @@ def test_a_good_message_still_goes_through(nodes):
     fast.on_upstream(convert.joint_state(t, topics.ATTITUDE_CMD_NAMES, (0.1, 0.0, 0.2, 0.01)))
     assert fast.rejected.get('attitude command', 0) == before
     assert fast.inputs.get(t)[0] == [0.1, 0.0, 0.2, 0.01]
+
+
+def test_stamp_window(nodes):
+    """The window W = max(input_timeout_s, 1 s) per input: without a time of its own (0,
+    as in a replay) a node takes any stamp; a stream going back by more than W is refused;
+    a stamp more than W after the node's time is refused; when the node's own time goes
+    back (a restarted plant) the input's history is forgotten."""
+    slow, plant = nodes['slow'], nodes['plant']
+    s = 1_000_000_000
+
+    def air(t):
+        before = slow.rejected.get('air data', 0)
+        slow.on_air_data(convert.air_data_to_msg(t, (0.0, 0.0, 0.0)))
+        return slow.rejected.get('air data', 0) == before  # taken
+
+    assert slow.now_ns() == 0  # no /clock in this test: sim time 0
+    base = slow._last_stamp.get('air data', 0)
+    assert air(base + 40 * s)  # far ahead of time 0: a replay of a later flight
+    assert air(base + 39 * s + 500_000_000)  # back within W
+    assert not air(base + 38 * s)  # back by 2 s > W
+    u = convert.controls_to_msg
+
+    def control(t):
+        before = plant.rejected.get('controls', 0)
+        plant.on_controls(u(t, (0.0, 0.0, 0.0, 0.0)))
+        return plant.rejected.get('controls', 0) == before
+
+    t_plant = plant.t
+    plant.t = 100 * s  # the plant's own (lockstep) time
+    plant._last_stamp['controls'] = 100 * s
+    assert not control(106 * s)  # > W after the plant's own time
+    assert control(100 * s + 500_000_000)
+    plant.t = 2 * s  # the plant's time went back (restarted): the history is forgotten
+    assert control(2 * s)
+    plant.t = t_plant

@@ -161,3 +161,16 @@ def test_cli_duration_bounds(duration, capsys):
     assert main(['sim', 'hover', '--duration', duration]) == 2
     err = capsys.readouterr().err
     assert err.count('\n') == 1 and '--duration' in err and 'Traceback' not in err
+
+
+def test_merge_keys_load_and_may_be_overridden(tmp_path):
+    p = tmp_path / 'm.yaml'
+    p.write_text('base: &b {x: 1, y: 2}\nuse: {<<: *b, x: 3}\n')
+    assert load_yaml(p) == {'base': {'x': 1, 'y': 2}, 'use': {'x': 3, 'y': 2}}
+
+
+def test_unhashable_keys_and_unreadable_names_are_one_line(tmp_path):
+    p = tmp_path / 'u.yaml'
+    p.write_text('[a, b]: 1\n')
+    _one_line(load_yaml, p, match='found unhashable key')
+    _one_line(load_yaml, tmp_path / ('x' * 300 + '.yaml'), match='cannot be read')

@@ -44,7 +44,13 @@ class StrictLoader(yaml.SafeLoader):
     def construct_mapping(self, node, deep=False):
         seen = {}
         for key_node, _ in node.value:
+            if key_node.tag == 'tag:yaml.org,2002:merge':  # '<<': merged, may be overridden
+                continue
             key = self.construct_object(key_node, deep=deep)
+            try:
+                hash(key)
+            except TypeError:
+                continue  # the parent refuses an unhashable key with its own mark
             if key in seen:
                 raise yaml.constructor.ConstructorError(
                     None, None, f'key {key!r} given twice (first on line {seen[key] + 1})',
@@ -76,6 +82,8 @@ def load_yaml(path: str | os.PathLike) -> Any:
         raise ConfigError(f'{path}: file not found') from None
     except PermissionError:
         raise ConfigError(f'{path}: not readable (permission denied)') from None
+    except IsADirectoryError:
+        raise ConfigError(f'{path}: a directory, not a YAML file') from None
     except UnicodeDecodeError as exc:
         raise ConfigError(f'{path}: not UTF-8 text (byte {exc.start}: {exc.reason})') from None
     except yaml.MarkedYAMLError as exc:
@@ -84,6 +92,8 @@ def load_yaml(path: str | os.PathLike) -> Any:
         raise ConfigError(f'{where}: not valid YAML: {exc.problem}') from None
     except yaml.YAMLError as exc:
         raise ConfigError(f'{path}: not valid YAML: {" ".join(str(exc).split())}') from None
+    except OSError as exc:  # name too long, a symlink loop, an I/O error
+        raise ConfigError(f'{path}: cannot be read: {exc.strerror or exc}') from None
 
 
 def ros_parameters(path: str | os.PathLike, node_name: str) -> 'Section':

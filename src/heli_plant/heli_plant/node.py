@@ -160,13 +160,15 @@ class PlantNode(LoopNode):
                         'ended, the state is held', every_ns=0)
             return True
 
-        stale_rt = None
+        stale_rt, crowded = None, False
         if not self.lockstep:
-            self.watch_publishers(self.t)
+            crowded = self.watch_publishers(self.t)
             since = self.controls_stamp if self.controls_stamp is not None else self.t_start
             if self.t - since > self.params['input_timeout_s'] * 1e9:
                 stale_rt = (self.t - since) * 1e-9
-        if stale_rt is not None:
+        if crowded:
+            pass  # the second-publisher ERROR stays up (watch_publishers)
+        elif stale_rt is not None:
             what = ('no control received yet' if self.controls_stamp is None
                     else 'controls stale')
             self.report(self.t, convert.ERROR, f'{what}: holding the last command',

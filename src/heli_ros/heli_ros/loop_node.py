@@ -62,6 +62,7 @@ class LoopNode(Node):
         self._last_stamp: dict[str, int] = {}  # the newest accepted stamp per input [ns]
         #: messages rejected per input (receive)
         self.rejected: dict[str, int] = {}
+        self._rejection_said: dict[str, int] = {}  # when a rejection was last reported
         self._single: list = []  # (subscription, topic) that must have one publisher
         self._publishers_checked = -math.inf
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
@@ -123,21 +124,25 @@ class LoopNode(Node):
     def receive(self, what: str, parse, msg):
         """parse(msg) (a heli_ros.convert reader: (stamp_ns, ...)), or None when the message
         is rejected: whatever the reader raises on what a message can contain (a
-        MessageError names it), or a stamp outside the window of this input: more than
-        ``max(input_timeout_s, 1 s)`` before the newest accepted (time going backwards, a
-        replay) or after the node's time (a clock of its own). Each rejection is counted
-        (``rejected``) and reported as an ERROR with the count; the node keeps its last
-        good input."""
+        MessageError names it), or a stamp outside the window W = ``max(input_timeout_s,
+        1 s)`` of this input: more than W before the newest accepted (a stream going back:
+        a replay, a second publisher with an old clock) or, once the node has a time (> 0),
+        more than W after it (a clock of its own). When the node's own time goes back by
+        more than W (a restarted plant, a wall clock stepped back) the input's history is
+        forgotten. Each rejection is counted (``rejected``) and reported as an ERROR with
+        the count (at most once a second per input); the node keeps its last good input."""
+        window = int(max(self.params['input_timeout_s'], 1.0) * 1e9)
+        now = self.now_ns()
         last = self._last_stamp.get(what)
+        if last is not None and 0 < now < last - window:  # the node's time went back
+            last = None
         try:
             out = parse(msg)
         except (convert.MessageError, ValueError, IndexError, TypeError, AttributeError,
                 OverflowError, ZeroDivisionError) as exc:
             return self._reject(what, str(exc) or type(exc).__name__, last)
         t = out[0]
-        window = int(max(self.params['input_timeout_s'], 1.0) * 1e9)
-        now = self.now_ns()
-        if t < 0 or (last is not None and t < last - window) or t > max(now, last or 0) + window:
+        if t < 0 or (last is not None and t < last - window) or (now > 0 and t > now + window):
             return self._reject(what, f'stamp {t * 1e-9:.3f} s outside the window (newest '
                                 f'accepted {(last or 0) * 1e-9:.3f} s, node time '
                                 f'{now * 1e-9:.3f} s, +/- {window * 1e-9:g} s)', last)
@@ -169,8 +174,11 @@ class LoopNode(Node):
     def _reject(self, what: str, reason: str, last: int | None) -> None:
         n = self.rejected.get(what, 0) + 1
         self.rejected[what] = n
-        self.report(last or 0, convert.ERROR, f'{what} rejected ({n} so far): {reason}',
-                    {'rejected': n}, every_ns=0)
+        wall = self.wall.now().nanoseconds
+        if wall - self._rejection_said.get(what, -math.inf) >= 1_000_000_000:
+            self._rejection_said[what] = wall
+            self.report(last or 0, convert.ERROR, f'{what} rejected ({n} so far): {reason}',
+                        {'rejected': n}, every_ns=0)
         return None
 
     def report(self, t_ns: int, level: bytes, message: str, values: dict | None = None,
