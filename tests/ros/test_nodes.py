@@ -638,7 +638,8 @@ def test_real_time_plant_reports_missing_and_stale_controls(ros, settings_for):
     now = nodes[0].get_clock().now().nanoseconds
     probe.publish(topics.CONTROLS_TOPIC, JointState, convert.controls_to_msg(now, u0))
     got = _diag_until(probe, 'controls stale: holding the last command')
-    assert got[0].level == convert.ERROR and float(got[0].values[0].value) > 0.2
+    # stale means older than the timeout; the age is printed to the millisecond
+    assert got[0].level == convert.ERROR and float(got[0].values[0].value) >= 0.2
 
 
 def test_real_time_controller_reports_a_stale_state_and_a_second_plant(ros, settings_for):
