@@ -5,7 +5,7 @@ well-formed one still goes through after any number of bad ones."""
 import pytest
 
 rclpy = pytest.importorskip('rclpy')
-from domains import fresh_domain  # noqa: E402
+from domains import fresh_domain, node_context  # noqa: E402
 from geometry_msgs.msg import Transform, Twist, Vector3Stamped  # noqa: E402
 from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
@@ -100,10 +100,7 @@ def air_data(draw):
 
 @pytest.fixture(scope='module')
 def nodes(cdir):
-    ctx = rclpy.Context()
-    args = ['--ros-args', '--params-file', str(cdir / 'heli.yaml'), '--params-file',
-            str(cdir / 'presets' / 'default.yaml'), '-p', 'scenario:=slalom']
-    rclpy.init(context=ctx, args=args, domain_id=fresh_domain())
+    ctx = node_context(cdir, fresh_domain())
     made = {'plant': PlantNode(context=ctx), 'slow': SlowNode(context=ctx),
             'fast': FastNode(context=ctx)}
     try:

@@ -9,7 +9,7 @@ import time
 import pytest
 
 rclpy = pytest.importorskip('rclpy')
-from domains import fresh_domain  # noqa: E402
+from domains import fresh_domain, node_context  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.qos import DurabilityPolicy as Durability  # noqa: E402
@@ -30,13 +30,7 @@ _DOMAIN, _DOMAIN_PROCESSES = fresh_domain(), fresh_domain()
 
 
 def _context(cdir, *overrides):
-    args = ['--ros-args', '--params-file', str(cdir / 'heli.yaml'),
-            '--params-file', str(cdir / 'presets' / 'default.yaml'), '-p', 'scenario:=slalom']
-    for o in overrides:
-        args += ['-p', o]
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx, args=args, domain_id=_DOMAIN)
-    return ctx
+    return node_context(cdir, _DOMAIN, *overrides)
 
 
 def echo_qos(node, topic: str, depth: int = 5) -> QoSProfile:

@@ -14,7 +14,7 @@ import pytest
 
 rclpy = pytest.importorskip('rclpy')
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
-from domains import fresh_domain  # noqa: E402
+from domains import fresh_domain, node_context  # noqa: E402
 from geometry_msgs.msg import Vector3Stamped  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
@@ -51,12 +51,7 @@ def ros(cdir):
     domain = fresh_domain()
 
     def start(*overrides):
-        args = ['--ros-args', '--params-file', str(cdir / 'heli.yaml'),
-                '--params-file', str(cdir / 'presets' / 'default.yaml'), '-p', 'scenario:=slalom']
-        for o in overrides:
-            args += ['-p', o]
-        ctx = rclpy.Context()
-        rclpy.init(context=ctx, args=args, domain_id=domain)
+        ctx = node_context(cdir, domain, *overrides)
         ex = SingleThreadedExecutor(context=ctx)
         made.append((ctx, ex, []))
         return ctx, ex, made[-1][2]
