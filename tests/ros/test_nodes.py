@@ -89,6 +89,14 @@ class Probe:
             self.pubs[topic] = self.node.create_publisher(typ, topic, qos)
         self.pubs[topic].publish(msg)
 
+    def keep_publishing(self, topic, typ, make_msg, period_s=0.01):
+        """Publish ``make_msg()`` on ``topic`` from a timer, as a running node does (not
+        once per spin: under load one callback per spin_once lets a per-spin publisher's
+        backlog crowd out the probe's own subscriptions)."""
+        self.publish(topic, typ, make_msg())
+        return self.node.create_timer(period_s,
+                                      lambda: self.publish(topic, typ, make_msg()))
+
     def spin_until(self, cond, timeout=10.0):
         t0 = time.monotonic()
         while not cond():
@@ -522,11 +530,9 @@ def test_real_time_mode_nothing_waits_and_stale_inputs_are_reported(ros, setting
     probe.listen(topics.CONTROLS_TOPIC, JointState)
     probe.listen(topics.DIAGNOSTICS_TOPIC, DiagnosticArray)
 
-    def fresh_state_then_enough():  # a real-time plant keeps its state fresh
-        now = fast.get_clock().now().nanoseconds
-        probe.publish(topics.STATE_TOPIC, Odometry, convert.state_to_msg(now, x))
-        return len(probe.got[topics.CONTROLS_TOPIC]) >= 20
-    probe.spin_until(fresh_state_then_enough)
+    probe.keep_publishing(topics.STATE_TOPIC, Odometry,  # a real-time plant at 100 Hz
+                          lambda: convert.state_to_msg(fast.get_clock().now().nanoseconds, x))
+    probe.spin_until(lambda: len(probe.got[topics.CONTROLS_TOPIC]) >= 20)
     stamps = sorted(probe.got[topics.CONTROLS_TOPIC])
     assert np.median(np.diff(stamps)) == pytest.approx(10 * MS, rel=0.3)  # 100 Hz wall timer
     assert any('stale' in st.message and st.level == convert.ERROR for st in probe.diag_messages())
@@ -654,12 +660,8 @@ def test_real_time_controller_reports_a_stale_state_and_a_second_plant(ros, sett
     nodes.append(rogue)
     ex.add_node(rogue)
     pub = rogue.create_publisher(Odometry, topics.STATE_TOPIC, topics.LOCKSTEP_QOS)
-    t_end = time.monotonic() + 5.0
-    while time.monotonic() < t_end and not any(
-            '2 publishers on /heli/state' in d.message for d in probe.diag_messages()):
-        t = fast.get_clock().now().nanoseconds  # both publish; the node's own timer watches
-        probe.publish(topics.STATE_TOPIC, Odometry, convert.state_to_msg(t, x0))
-        pub.publish(convert.state_to_msg(t, x0))
-        ex.spin_once(timeout_sec=0.02)
+    now_msg = lambda: convert.state_to_msg(fast.get_clock().now().nanoseconds, x0)  # noqa: E731
+    probe.keep_publishing(topics.STATE_TOPIC, Odometry, now_msg)  # both publish at 100 Hz;
+    rogue.create_timer(0.01, lambda: pub.publish(now_msg()))      # the node's timer watches
     got = _diag_until(probe, '2 publishers on /heli/state')
     assert got[0].level == convert.ERROR
