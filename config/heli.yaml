@@ -27,4 +27,5 @@ heli_slow_ctrl:
 heli_plant:
   ros__parameters:
     duration_s: 0.0              # stop after this much sim time [s]; 0: the scenario's
-    wait_subscribers: 2          # lockstep: start once this many nodes listen to the state
+    wait_subscribers: 2          # start once this many nodes listen to the state
+    start_delay_s: 0.5           # real time: the flight starts this long after the graph is ready [s]

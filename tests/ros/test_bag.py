@@ -219,7 +219,7 @@ def test_bad_bags_give_clear_errors(recorded, tmp_path, capsys):
         read_run(cut)
     (tmp_path / 'junk').mkdir()
     (tmp_path / 'junk' / 'metadata.yaml').write_text('just: [text')
-    with pytest.raises(BagError, match='not a rosbag2 metadata file'):
+    with pytest.raises(BagError, match=r'junk/metadata.yaml:1:12: not valid YAML'):
         read_run(tmp_path / 'junk')
     assert main(['report', str(cut)]) == 2
     err = capsys.readouterr().err

@@ -21,6 +21,7 @@ from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rosgraph_msgs.msg import Clock as ClockMsg  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
+from std_msgs.msg import Header  # noqa: E402
 from trajectory_msgs.msg import MultiDOFJointTrajectory  # noqa: E402
 
 from heli_analysis.runs import run_batch  # noqa: E402
@@ -625,19 +626,94 @@ def _diag_until(probe, text, timeout=6.0):
     return [s for s in probe.diag_messages() if text in s.message]
 
 
+def _stand_in_graph(ctx, ex, nodes, without=()):
+    """Nodes named like the graph's that hold its endpoints (and publish nothing): two
+    readers of the state, writers of the path, attitude command and controls (less the
+    topics in ``without``): what a real-time plant waits for before it starts. Returns
+    {topic: publisher} (the readers are kept by their nodes)."""
+    for name in ('heli_slow_ctrl', 'heli_fast_ctrl'):
+        n = _add(ex, nodes, rclpy.create_node(name, context=ctx))
+        n.create_subscription(Odometry, topics.STATE_TOPIC, lambda m: None, topics.LOCKSTEP_QOS)
+    n = _add(ex, nodes, rclpy.create_node('stand_in_writers', context=ctx))
+    return {topic: n.create_publisher(typ, topic, topics.LOCKSTEP_QOS)
+            for topic, typ in ((topics.PATH_TOPIC, MultiDOFJointTrajectory),
+                               (topics.ATTITUDE_CMD_TOPIC, JointState),
+                               (topics.CONTROLS_TOPIC, JointState)) if topic not in without}
+
+
+def test_real_time_plant_starts_when_the_graph_is_ready_and_says_when(ros, settings_for):
+    """Real time: the plant publishes nothing but WARNs naming what is missing until the
+    graph is complete, then the start time (start_delay_s ahead, latched on /heli/start),
+    and its first state is stamped then, at the scenario's initial state."""
+    ctx, ex, nodes = ros('lockstep:=false', 'heli_plant:start_delay_s:=0.3')
+    plant = _add(ex, nodes, PlantNode(context=ctx))
+    probe = Probe(ctx, ex, nodes)
+    probe.listen(topics.DIAGNOSTICS_TOPIC, DiagnosticArray, key=lambda m: len(probe.got[
+        topics.DIAGNOSTICS_TOPIC]))
+    probe.listen(topics.STATE_TOPIC, Odometry)
+    got = _diag_until(probe, 'waiting for the graph')
+    assert got[0].level == convert.WARN and 'a publisher on /heli/path' in got[0].message
+    held = _stand_in_graph(ctx, ex, nodes, without=(topics.PATH_TOPIC,))
+    t_end = time.monotonic() + 1.0
+    while time.monotonic() < t_end:
+        ex.spin_once(timeout_sec=0.01)
+    assert plant.start_ns is None and not probe.got[topics.STATE_TOPIC]  # no path yet
+    assert 'a publisher on /heli/path' in probe.diag_messages()[-1].message
+    held['path'] = nodes[-1].create_publisher(MultiDOFJointTrajectory, topics.PATH_TOPIC,
+                                              topics.LOCKSTEP_QOS)
+    starts = []
+    probe.node.create_subscription(Header, topics.START_TOPIC, starts.append, topics.START_QOS)
+    probe.spin_until(lambda: probe.got[topics.STATE_TOPIC])
+    (t_first, m), = probe.got[topics.STATE_TOPIC].items()
+    ready = [d for d in probe.diag_messages() if d.message.startswith('graph ready')]
+    assert starts and convert.msg_to_start(starts[0]) == (t_first,) == (plant.start_ns,)
+    assert len(ready) == 1 and f'{t_first * 1e-9:.3f}' in ready[0].message
+    _, x0, _ = _trim_x(settings_for)
+    np.testing.assert_allclose(convert.msg_to_state(m)[1], x0[:12], atol=1e-9)
+
+
+def test_real_time_path_starts_at_the_plants_start(ros, settings_for):
+    """Real time: the trajectory node publishes nothing before /heli/start (WARN), then
+    horizons whose path time is the stamp minus the start; a second start is an ERROR
+    and changes nothing."""
+    ctx, ex, nodes = ros('lockstep:=false')
+    traj = _add(ex, nodes, TrajNode(context=ctx))
+    probe = Probe(ctx, ex, nodes)
+    probe.listen(topics.PATH_TOPIC, MultiDOFJointTrajectory)
+    probe.listen(topics.DIAGNOSTICS_TOPIC, DiagnosticArray, key=lambda m: len(probe.got[
+        topics.DIAGNOSTICS_TOPIC]))
+    got = _diag_until(probe, "waiting for the plant's start")
+    assert got[0].level == convert.WARN and not probe.got[topics.PATH_TOPIC]
+    start = traj.now_ns() + 2_000_000_000  # in the future: the path's own extension first
+    pub = probe.node.create_publisher(Header, topics.START_TOPIC, topics.START_QOS)
+    pub.publish(convert.start_to_msg(start))
+    probe.spin_until(lambda: len(probe.got[topics.PATH_TOPIC]) >= 3)
+    s = settings_for('slalom')
+    for t0, m in probe.got[topics.PATH_TOPIC].items():
+        _, times, p, v, _, _ = convert.msg_to_horizon_arrays(m, start)
+        assert times[0] == pytest.approx((t0 - start) * 1e-9, abs=1e-12)
+        ref = make_horizon(path_of(s.scenario), times[0], len(times), times[1] - times[0])
+        np.testing.assert_allclose(p, ref.p, atol=1e-6)
+    pub.publish(convert.start_to_msg(start + 10**9))
+    got = _diag_until(probe, 'a second start')
+    assert got[0].level == convert.ERROR and traj.origin_ns == start
+
+
 def test_real_time_plant_reports_missing_and_stale_controls(ros, settings_for):
-    """Real time: the plant says ERROR while no control comes (holding the last command),
-    and again when the controls stop."""
-    ctx, ex, nodes = ros('lockstep:=false', 'input_timeout_s:=0.2')
+    """Real time: the plant says ERROR while no control comes after its start (holding
+    the last command), and again when the controls stop."""
+    ctx, ex, nodes = ros('lockstep:=false', 'input_timeout_s:=0.2',
+                         'heli_plant:start_delay_s:=0.0')
     _add(ex, nodes, PlantNode(context=ctx))
     probe = Probe(ctx, ex, nodes)
     probe.listen(topics.DIAGNOSTICS_TOPIC, DiagnosticArray, key=lambda m: len(probe.got[
         topics.DIAGNOSTICS_TOPIC]))
+    controls = _stand_in_graph(ctx, ex, nodes)[topics.CONTROLS_TOPIC]
     got = _diag_until(probe, 'no control received yet: holding the last command')
     assert got[0].level == convert.ERROR
     _, _, u0 = _trim_x(settings_for)
     now = nodes[0].get_clock().now().nanoseconds
-    probe.publish(topics.CONTROLS_TOPIC, JointState, convert.controls_to_msg(now, u0))
+    controls.publish(convert.controls_to_msg(now, u0))
     got = _diag_until(probe, 'controls stale: holding the last command')
     # stale means older than the timeout; the age is printed to the millisecond
     assert got[0].level == convert.ERROR and float(got[0].values[0].value) >= 0.2

@@ -138,11 +138,13 @@ def test_param_get_set_and_command_line_overrides(ws):
 
 
 def test_topic_echo_once_shows_the_current_sample_and_hz_the_rate(ws):
-    """A plant alone in real time (it holds its trim controls): echo --once prints a
-    state stamped within a few samples of the newest, and hz measures about 200 Hz."""
+    """A plant alone in real time (wait_subscribers 0: it starts without the graph and
+    holds its trim controls): echo --once prints a state stamped within a few samples of
+    the newest, and hz measures about 200 Hz."""
     env, tmp = ws
     node = Running(env, tmp, 'heli_plant', 'plant_node', '--ros-args', '-p', 'lockstep:=false',
-                   '-p', 'scenario:=hover', '-p', 'duration_s:=60.0')
+                   '-p', 'scenario:=hover', '-p', 'duration_s:=60.0',
+                   '-p', 'wait_subscribers:=0')
     try:
         time.sleep(4.0)  # the plant has published about 800 states
         t_call = time.time()

@@ -189,7 +189,7 @@ def test_heli_trim_prints_the_table_and_flags_what_is_beyond_travel(rotor_file, 
     assert out[2].startswith('| 0 | 2.63 | -2.63 |') and out[2].endswith('| yes |')
     assert out[3].endswith('| no: longitudinal_cyclic, collective |')
     assert main(['trim', str(rotor_file), '--speeds-kt', '-1']) == 2
-    assert '--speeds-kt must be finite' in capsys.readouterr().err
+    assert '--speeds-kt must be within 0 to 250 kt' in capsys.readouterr().err
 
 
 def test_heli_trim_yaml_is_the_shipped_section(rotor_file, capsys, trimmed):

@@ -88,15 +88,26 @@ def compute_metrics(t: np.ndarray, x: np.ndarray, att_cmd: np.ndarray, saturated
     }
 
 
-def attitude_in_effect(t_ns: np.ndarray, fast_ns: int, cmd_t_ns: np.ndarray, att: np.ndarray,
+def attitude_in_effect(t_ns: np.ndarray, fast_ns, cmd_t_ns: np.ndarray, att: np.ndarray,
                        rate: np.ndarray, acc: np.ndarray) -> np.ndarray:
     """The commanded attitude the fast loop tracks at each t_ns [ns] (n,): the last slow
     command (stamps cmd_t_ns (m,) [ns], sorted; att, rate, acc (m, 3) [rad, rad/s,
     rad/s^2]) carried forward to the last fast tick, as heli_fast_ctrl.law.carried_command
-    does it. Used on recorded runs; the batch simulator records it as it flies."""
-    t_fast = (np.asarray(t_ns, dtype=np.int64) // fast_ns) * fast_ns
-    k = np.searchsorted(cmd_t_ns, t_fast, side='right') - 1
-    if np.any(k < 0):
-        raise ValueError('a time before the first attitude command')
+    does it. fast_ns: the fast period [ns] (lockstep: the ticks are on its grid) or the
+    fast ticks' stamps (k,) [ns], sorted (real time: the recorded controls' stamps; before
+    the first one, t itself). Used on recorded runs; the batch simulator records it as it
+    flies."""
+    t_ns = np.asarray(t_ns, dtype=np.int64)
+    if np.ndim(fast_ns) == 0:
+        t_fast = (t_ns // fast_ns) * fast_ns
+        k = np.searchsorted(cmd_t_ns, t_fast, side='right') - 1
+        if np.any(k < 0):
+            raise ValueError('a time before the first attitude command')
+    else:
+        ticks = np.asarray(fast_ns, dtype=np.int64)
+        j = np.searchsorted(ticks, t_ns, side='right') - 1
+        t_fast = np.where(j >= 0, ticks[np.maximum(j, 0)], t_ns)
+        k = np.maximum(np.searchsorted(cmd_t_ns, t_fast, side='right') - 1, 0)
+        t_fast = np.maximum(t_fast, cmd_t_ns[k])  # before the first command: its own
     dt = (t_fast - cmd_t_ns[k]) * 1e-9
     return np.stack(carried_command(dt, att[k].T, rate[k].T, acc[k].T)[0], axis=1)

@@ -27,10 +27,30 @@ def check_duration(settings: Settings) -> None:
                           'after which the metrics are taken')
 
 
+#: spacing of the samples at which check_path looks at the commanded path [s]
+PATH_CHECK_STEP_S = 0.05
+
+
+def check_path(settings: Settings) -> None:
+    """Raise a ConfigError when the commanded path (its waypoints, manoeuvre, and what
+    it flies after the last waypoint: on along its last tangent) goes down to the
+    scenario's ground within the flight, sampled every PATH_CHECK_STEP_S. Checked before
+    flying, with check_duration."""
+    sc = settings.scenario
+    t = np.arange(0.0, sc.duration_s + PATH_CHECK_STEP_S, PATH_CHECK_STEP_S)
+    alt = -path_of(sc).sample_many(t)[0][:, 2]
+    low = np.flatnonzero(alt <= sc.ground_alt_m)
+    if len(low):
+        raise ConfigError(f'{sc.source}: scenario.waypoints_alt_m: the commanded path reaches '
+                          f'the ground ({sc.ground_alt_m:g} m) at t = {t[low[0]]:.2f} s, '
+                          f'within the flight (duration_s {sc.duration_s:g} s)')
+
+
 def run_batch(settings: Settings) -> tuple[SimResult, dict[str, float]]:
     """Simulate the scenario and compute its metrics (ConfigError, before simulating, when
     the flight ends before the settling time)."""
     check_duration(settings)
+    check_path(settings)
     res = simulate(settings)
     sc = settings.scenario
     metrics = compute_metrics(res.t, res.x, res.att_cmd, res.saturated, path_of(sc),

@@ -1,6 +1,7 @@
 """Finding and loading the project configuration (``config/``) into frozen settings."""
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -64,6 +65,18 @@ class Settings:
         return replace(self, scenario=replace(self.scenario, duration_s=float(duration_s)))
 
 
+@contextmanager
+def _named(source: Path | None, key: str):
+    """A ConfigError raised inside says which file and key named what failed (heli.yaml's
+    vehicle_file, ...); source None: the command line gave it, the error says enough."""
+    try:
+        yield
+    except ConfigError as exc:
+        if source is None:
+            raise
+        raise ConfigError(f'{source}: {key}: {exc}') from None
+
+
 def load_settings(scenario: str, preset: str = 'default', vehicle_file: str | None = None,
                   mapping_file: str | None = None, cdir: Path | None = None) -> Settings:
     """Load config/heli.yaml, a preset, a vehicle and a scenario into Settings: each node's
@@ -74,13 +87,17 @@ def load_settings(scenario: str, preset: str = 'default', vehicle_file: str | No
     shared = values['heli_traj']
     rates = Rates(*(round(1e9 / shared[f'rates.{k}_hz']) for k in ('traj', 'slow', 'fast',
                                                                   'plant')))
-    scenario_path(shared['scenario'], cdir)  # the nodes' default scenario must exist too
+    main = cdir / 'heli.yaml'
+    with _named(main, 'scenario'):  # the nodes' default scenario must exist too
+        scenario_path(shared['scenario'], cdir)
     sl = values['heli_slow_ctrl']
-    veh = vehicle_file or str(cdir / sl['vehicle_file'])
+    with _named(None if vehicle_file else main, 'vehicle_file'):
+        plant, rotor = load_plant_vehicle(vehicle_file or str(cdir / sl['vehicle_file']))
     if mapping_file is None and sl['mapping_vehicle_file']:
-        mapping_file = str(cdir / sl['mapping_vehicle_file'])
-    plant, rotor = load_plant_vehicle(veh)
-    mapping = load_vehicle(mapping_file) if mapping_file else plant
+        with _named(main, 'mapping_vehicle_file'):
+            mapping = load_vehicle(str(cdir / sl['mapping_vehicle_file']))
+    else:
+        mapping = load_vehicle(mapping_file) if mapping_file else plant
     pfile = preset_file(preset, cdir)
     return Settings(rates, shared['horizon_points'], shared['horizon_step_s'],
                     SlowGains.from_parameters(sl),

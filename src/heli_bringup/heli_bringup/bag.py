@@ -242,33 +242,58 @@ def recover(src: str | os.PathLike, dst: str | os.PathLike) -> dict:
     import struct
 
     from mcap.exceptions import McapError
-    from mcap.records import Channel, Message, Metadata, Schema
+    from mcap.records import Channel, Header, Message, Metadata, Schema
     from mcap.stream_reader import StreamReader
     src = Path(src)
+    if not src.exists():
+        raise BagError(f'{src}: no such file or directory')
     files = sorted(src.glob('*.mcap')) if src.is_dir() else [src]
     if not files:
         raise BagError(f'{src}: no .mcap file to recover')
+    records = []
+    for f in files:  # read and check everything before the new bag is made
+        try:
+            data = f.read_bytes()
+        except OSError as exc:
+            raise BagError(f'{f}: cannot be read: {exc.strerror or exc}') from None
+        got = []
+        try:
+            for rec in StreamReader(io.BytesIO(data), skip_magic=False).records:
+                got.append(rec)
+        except (McapError, EOFError, ValueError, KeyError, struct.error):
+            pass  # the cut (mcap's EndOfFile is an McapError): what came before is kept
+        header = next((r for r in got if isinstance(r, Header)), None)
+        if header is None:
+            raise BagError(f'{f}: not an MCAP file (no header record)')
+        if header.profile != 'ros2':
+            raise BagError(f'{f}: not a ROS 2 bag (MCAP profile {header.profile!r}, not '
+                           "'ros2')")
+        for r in got:
+            if isinstance(r, Channel) and r.message_encoding != 'cdr':
+                raise BagError(f'{f}: topic {r.topic}: message encoding '
+                               f'{r.message_encoding!r}, not a ROS 2 bag\'s cdr')
+            if isinstance(r, Schema) and r.encoding != 'ros2msg':
+                raise BagError(f'{f}: schema {r.name}: encoding {r.encoding!r}, not '
+                               "ros2msg")
+        records += got
     schemas, channels, counts = {}, {}, {}
     out = BagWriter(dst)
     try:
-        for f in files:
-            data = f.read_bytes()
-            try:
-                for rec in StreamReader(io.BytesIO(data), skip_magic=False).records:
-                    if isinstance(rec, Schema):
-                        schemas[rec.id] = rec
-                    elif isinstance(rec, Channel):
-                        channels[rec.id] = rec
-                    elif isinstance(rec, Metadata) and rec.name == 'heli_run':
-                        out.custom_data.update(rec.metadata)
-                    elif isinstance(rec, Message) and rec.channel_id in channels:
-                        ch = channels[rec.channel_id]
-                        if ch.topic not in out.topics:
-                            out.add_topic_raw(ch.topic, schemas[ch.schema_id], ch.metadata)
-                        out.write(ch.topic, rec.log_time, rec.data)
-                        counts[ch.topic] = counts.get(ch.topic, 0) + 1
-            except (McapError, EOFError, ValueError, KeyError, struct.error):
-                pass  # the cut (mcap's EndOfFile is an McapError): what came before is kept
+        for rec in records:
+            if isinstance(rec, Schema):
+                schemas[rec.id] = rec
+            elif isinstance(rec, Channel):
+                channels[rec.id] = rec
+            elif isinstance(rec, Metadata) and rec.name == 'heli_run':
+                out.custom_data.update(rec.metadata)
+            elif isinstance(rec, Message) and rec.channel_id in channels:
+                ch = channels[rec.channel_id]
+                if ch.schema_id not in schemas:
+                    continue  # its schema was cut away
+                if ch.topic not in out.topics:
+                    out.add_topic_raw(ch.topic, schemas[ch.schema_id], ch.metadata)
+                out.write(ch.topic, rec.log_time, rec.data)
+                counts[ch.topic] = counts.get(ch.topic, 0) + 1
     finally:
         out.custom_data['recovered_from'] = str(src)
         out.close()

@@ -57,3 +57,34 @@ def recording_benchmark(scenario: str = 'slalom', domain_id: int | None = None) 
     out['recording_overhead_pct'] = 100.0 * (out['graph_real_time_factor']
                                              / out['graph_recording_real_time_factor'] - 1.0)
     return {k: float(np.round(v, 3)) for k, v in out.items()}
+
+
+#: the real-time runs of realtime_benchmark: label and run_graph options
+REALTIME_RUNS = (('real_time_one_process', {'realtime': True}),
+                 ('real_time_four_processes', {'realtime': True, 'processes': True}),
+                 ('real_time_four_processes_one_by_one',
+                  {'realtime': True, 'processes': True, 'stagger_s': 1.0}))
+
+
+def realtime_benchmark(scenario: str = 'slalom', vehicle: str | None = None,
+                       domain_id: int | None = None) -> dict:
+    """The same flight in lockstep (one process) and in real time: one process, four
+    processes, four processes started one by one in reverse order 1 s apart. Per run:
+    position, pitch and roll error, saturated fraction, verdict, state gaps; and the
+    real-time position error over the lockstep one. One run each (real time depends on
+    the machine's load: run it on an idle machine)."""
+    out = {}
+    _, ref, _ = run_graph(scenario, 'default', vehicle=vehicle, domain_id=domain_id)
+    runs = (('lockstep_one_process', ref),) + tuple(
+        (label, run_graph(scenario, 'default', vehicle=vehicle, domain_id=domain_id, **kw)[1])
+        for label, kw in REALTIME_RUNS)
+    for label, m in runs:
+        for k in ('pos_err_max_m', 'pitch_err_max_deg', 'roll_err_max_deg',
+                  'saturated_fraction', 'status', 'state_gaps', 'max_state_gap_s'):
+            if k in m:
+                out[f'{label}.{k}'] = m[k] if isinstance(m[k], str) else \
+                    float(np.round(m[k], 4))
+        if label != 'lockstep_one_process':
+            out[f'{label}.pos_err_over_lockstep'] = float(np.round(
+                m['pos_err_max_m'] / ref['pos_err_max_m'], 3))
+    return out

@@ -2,7 +2,7 @@
 
     heli sim SCENARIO [--preset paper|default|FILE] [--vehicle FILE] [--mapping-vehicle FILE]
              [--out DIR] [--json]
-    heli fly SCENARIO [same options] [--processes] [--executor events|single]
+    heli fly SCENARIO [same options] [--processes] [--executor events|single] [--realtime]
     heli report RUN_DIR_OR_BAG [--json]
     heli replay-controllers BAG [--preset P] [--tolerance RAD] [--json]
     heli record NEW_BAG [--duration S]
@@ -12,7 +12,7 @@
               [--preset P] [--out DIR] [--json]
     heli params [NODE] [--preset P]
     heli trim VEHICLE_FILE [--speeds-kt V ...] [--yaml]
-    heli bench [--graph | --recording] [--json]
+    heli bench [--graph | --recording | --realtime [--vehicle FILE]] [--json]
 
 SCENARIO is a name in config/scenarios/ (hover, level, level_200kt, heading_step,
 slalom) or a path to a scenario file. Errors in the configuration or a diverging
@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -88,9 +89,16 @@ def _stop_on_signals() -> None:
     signal.signal(signal.SIGTERM, on_signal)
 
 
+def _check_out(out) -> None:
+    """--out must be a directory or not exist yet (checked before flying)."""
+    if out is not None and out.exists() and not out.is_dir():
+        raise ConfigError(f'--out {out}: exists and is not a directory')
+
+
 def cmd_sim(args) -> int:
     from heli_analysis.runs import run_batch, write_outputs
     from heli_analysis.settings import load_settings
+    _check_out(args.out)
     settings = load_settings(args.scenario, args.preset, args.vehicle,
                              args.mapping_vehicle).with_duration(args.duration)
     res, metrics = run_batch(settings)
@@ -105,20 +113,22 @@ def cmd_fly(args) -> int:
     from heli_analysis.runs import write_metrics
 
     from .graph import run_graph
+    _check_out(args.out)
     _stop_on_signals()
     bag_dir = args.out / 'bag' if args.out is not None else None
     res, metrics, settings = run_graph(args.scenario, args.preset, args.vehicle,
                                        args.mapping_vehicle, processes=args.processes,
                                        executor=args.executor, duration_s=args.duration,
-                                       bag_dir=bag_dir)
+                                       bag_dir=bag_dir, realtime=args.realtime)
     if args.out is not None:
         write_metrics(args.out, settings, metrics,
                       graph='processes' if args.processes else 'one process')
         from .report import report
         report(args.out)
     where = 'four processes' if args.processes else f'one process, {args.executor} executor'
+    clock = 'real time' if args.realtime else 'lockstep'
     _print_run(f'scenario {settings.scenario.name}, preset {settings.preset}, '
-               f'vehicle {_plant_text(settings)} (ROS 2 graph, lockstep, {where})',
+               f'vehicle {_plant_text(settings)} (ROS 2 graph, {clock}, {where})',
                metrics, args.json)
     return _verdict_exit(metrics)
 
@@ -131,6 +141,8 @@ def cmd_eval(args) -> int:
     if args.study == 'robustness':
         if args.samples < 1 or (args.workers is not None and args.workers < 1):
             raise ConfigError('--samples and --workers must be at least 1')
+        if args.seed is not None and args.seed < 0:
+            raise ConfigError(f'--seed must be >= 0, got {args.seed}')
         options = {'samples': args.samples, 'workers': args.workers,
                    'scheduler': args.scheduler, 'seed': args.seed}
     results = run_eval(args.study, preset, args.out, **options)
@@ -149,6 +161,7 @@ def cmd_report(args) -> int:
 
 def cmd_replay_controllers(args) -> int:
     from .replay import replay_controllers
+    _check_number('--tolerance', args.tolerance)
     r = replay_controllers(args.bag, args.preset)
     worst = 0.0
     print(f'fresh controllers ({r["preset"]} preset) against the recording, '
@@ -173,8 +186,20 @@ def cmd_play(args) -> int:
     return 0
 
 
+def _check_number(name: str, value, lo: float = 0.0, hi: float = math.inf,
+                  lo_open: bool = False) -> None:
+    """ConfigError naming the option unless lo <= value <= hi (lo < value: lo_open),
+    finite; None passes (not given)."""
+    if value is None:
+        return
+    if not (math.isfinite(value) and (value > lo if lo_open else value >= lo) and value <= hi):
+        bound = f'{">" if lo_open else ">="} {lo:g}' + (f' and <= {hi:g}' if hi < math.inf else '')
+        raise ConfigError(f'{name} must be finite and {bound}, got {value!r}')
+
+
 def cmd_record(args) -> int:
     from .graph import record
+    _check_number('--duration', args.duration, lo_open=True)
     _stop_on_signals()
     counts = record(args.bag, duration_s=args.duration)
     print(f'recorded into {args.bag}: ' + ', '.join(f'{k} {v}' for k, v in sorted(counts.items())))
@@ -209,9 +234,11 @@ def cmd_params(args) -> int:
 
 def cmd_trim(args) -> int:
     from heli_analysis.trim import TRIM_SPEEDS_KT, format_rows, trim_rows, trim_section
+    from heli_common.scenario import MAX_SPEED_KT
     speeds = tuple(args.speeds_kt) if args.speeds_kt else TRIM_SPEEDS_KT
-    if any(not (v >= 0.0 and v < float('inf')) for v in speeds):
-        raise ConfigError(f'--speeds-kt must be finite and >= 0, got {list(speeds)}')
+    if any(not (0.0 <= v <= MAX_SPEED_KT) for v in speeds):
+        raise ConfigError(f'--speeds-kt must be within 0 to {MAX_SPEED_KT:g} kt (the '
+                          f'scenarios\' bound), got {list(speeds)}')
     try:
         rows = trim_rows(args.vehicle, speeds)
     except RuntimeError as exc:  # the rotor model found no trim
@@ -227,9 +254,9 @@ def cmd_trim(args) -> int:
 def cmd_bench(args) -> int:
     from heli_analysis.bench import benchmark
 
-    from .bench import graph_benchmark, recording_benchmark
+    from .bench import graph_benchmark, realtime_benchmark, recording_benchmark
     numbers = graph_benchmark() if args.graph else recording_benchmark() if args.recording \
-        else benchmark()
+        else realtime_benchmark(vehicle=args.vehicle) if args.realtime else benchmark()
     from heli_analysis.runs import format_metrics
     print(format_metrics(numbers))
     if args.json:
@@ -243,8 +270,12 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser('sim', help='fly a scenario in the batch simulator')
     _add_run_args(p)
     p.set_defaults(func=cmd_sim)
-    p = sub.add_parser('fly', help='fly a scenario through the ROS 2 node graph (lockstep)')
+    p = sub.add_parser('fly', help='fly a scenario through the ROS 2 node graph (lockstep, '
+                                   'or --realtime)')
     _add_run_args(p)
+    p.add_argument('--realtime', action='store_true',
+                   help='on wall clocks (lockstep:=false): the plant starts once the graph is '
+                        'ready; the flight takes its duration of wall time')
     p.add_argument('--processes', action='store_true',
                    help='run the four nodes as separate OS processes (DDS on localhost)')
     p.add_argument('--executor', choices=('events', 'single'), default='events',
@@ -321,6 +352,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument('--recording', action='store_true',
                    help='recording overhead, bag size per simulated minute, replay and report '
                         'speed')
+    p.add_argument('--realtime', action='store_true',
+                   help='the slalom in lockstep and in real time (one process, four, four '
+                        'started one by one): errors, saturation, gaps (about 4 minutes)')
+    p.add_argument('--vehicle', default=None, help='the plant for --realtime (default: config)')
     p.add_argument('--json', action='store_true')
     p.set_defaults(func=cmd_bench)
     args = parser.parse_args(argv)

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from heli_analysis.metrics import attitude_in_effect, compute_metrics
-from heli_analysis.runs import check_duration
+from heli_analysis.runs import check_duration, check_path
 from heli_analysis.settings import Settings, load_settings
 from heli_common.config import ConfigError, config_dir
 from heli_common.schema import AIR_DATA_MODES
@@ -75,6 +75,15 @@ def ros_args(settings_files: list[str], scenario: str, vehicle: str | None,
 RUN_PUBLISHERS = {topics.PATH_TOPIC: 1, topics.ATTITUDE_CMD_TOPIC: 1, topics.CONTROLS_TOPIC: 1,
                   topics.ACTUATORS_TOPIC: 1, topics.AIR_DATA_TOPIC: 1, topics.CLOCK_TOPIC: 1,
                   topics.DIAGNOSTICS_TOPIC: 4}
+
+
+def _run_publishers(realtime: bool) -> dict:
+    """RUN_PUBLISHERS; real time: no /clock (its own start, /heli/start, instead)."""
+    if not realtime:
+        return RUN_PUBLISHERS
+    return {t: n for t, n in RUN_PUBLISHERS.items() if t != topics.CLOCK_TOPIC}
+
+
 #: The runner's plant starts once the slow loop, the fast loop and the monitor listen.
 PLANT_WAITS = ['-p', 'heli_plant:wait_subscribers:=3']
 
@@ -95,7 +104,7 @@ class _Monitor:
     publisher or a message on it."""
 
     def __init__(self, context, bag=None, settings: Settings | None = None,
-                 wait_for: dict | None = None):
+                 wait_for: dict | None = None, realtime: bool = False):
         from diagnostic_msgs.msg import DiagnosticArray
         from geometry_msgs.msg import Vector3Stamped
         from nav_msgs.msg import Odometry
@@ -104,6 +113,7 @@ class _Monitor:
         from rclpy.serialization import deserialize_message
         from rosgraph_msgs.msg import Clock as ClockMsg
         from sensor_msgs.msg import JointState
+        from std_msgs.msg import Header
         from trajectory_msgs.msg import MultiDOFJointTrajectory
 
         from . import run_decoder as rd
@@ -113,7 +123,18 @@ class _Monitor:
         self.end_ns = None
         self.last_clock_ns = None
         self.grids = {}
-        if settings is not None:
+        self.realtime = realtime
+        self.start_ns = None  # real time: from /heli/start
+        self.last_state_ns = None
+        self.rows = {}
+        if settings is not None and realtime:  # stamps on no schedule: rows as they come
+            r = settings.rates
+            self.run_ns = r.steps(settings.scenario.duration_s) * r.plant_ns
+            n = r.steps(settings.scenario.duration_s) + 1
+            self.rows = {k.topic: rd.Rows(k, n * r.plant_ns // p) for k, p in
+                         ((rd.STATES, r.plant_ns), (rd.ATTITUDE_COMMANDS, r.slow_ns),
+                          (rd.CONTROLS, r.fast_ns), (rd.ACTUATOR_SAMPLES, r.plant_ns))}
+        elif settings is not None:
             r = settings.rates
             n = r.steps(settings.scenario.duration_s)
             self.end_ns = n * r.plant_ns
@@ -124,7 +145,7 @@ class _Monitor:
                          rd.Grid(rd.ATTITUDE_COMMANDS, -(-self.end_ns // r.slow_ns), r.slow_ns),
                          rd.Grid(rd.CONTROLS, -(-self.end_ns // r.fast_ns), r.fast_ns)):
                 self.grids[grid.kind.name] = grid
-        self._keep = {g.kind.topic: g for g in self.grids.values()}
+        self._keep = {g.kind.topic: g for g in self.grids.values()} or self.rows
         self._offered = {
             topics.STATE_TOPIC: (Odometry, topics.LOCKSTEP_QOS),
             topics.PATH_TOPIC: (MultiDOFJointTrajectory, topics.LOCKSTEP_QOS),
@@ -133,12 +154,15 @@ class _Monitor:
             topics.ACTUATORS_TOPIC: (JointState, topics.LOCKSTEP_QOS),
             topics.AIR_DATA_TOPIC: (Vector3Stamped, topics.LOCKSTEP_QOS),
             topics.DIAGNOSTICS_TOPIC: (DiagnosticArray, topics.DIAGNOSTICS_QOS),
-            topics.CLOCK_TOPIC: (ClockMsg, topics.CLOCK_QOS)}
+            topics.CLOCK_TOPIC: (ClockMsg, topics.CLOCK_QOS),
+            topics.START_TOPIC: (Header, topics.START_QOS)}
         self._qos = lambda offered: QoSProfile(  # takes all a matched writer sends
             history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
             durability=offered.durability)
         self.subs = {}
         self.wait_for = dict(wait_for or {})
+        if settings is not None and not realtime:
+            del self._offered[topics.START_TOPIC]  # a lockstep flight has none
         for topic in self._offered:
             if topic != topics.STATE_TOPIC or not self.wait_for:
                 self._subscribe(topic)
@@ -181,10 +205,16 @@ class _Monitor:
     def _raw(self, topic, typ, grid):
         def cb(data: bytes):
             m = self.deserialize(data, typ)
-            t = convert.from_stamp(m.clock if topic == topics.CLOCK_TOPIC else m.header.stamp)
+            t = convert.from_stamp(m.clock if topic == topics.CLOCK_TOPIC else
+                                   m.stamp if topic == topics.START_TOPIC else m.header.stamp)
             if topic == topics.CLOCK_TOPIC:
                 self.last_clock_ns = t if self.last_clock_ns is None else \
                     max(t, self.last_clock_ns)
+            elif topic == topics.START_TOPIC and self.start_ns is None:
+                self.start_ns = t
+            elif topic == topics.STATE_TOPIC:
+                self.last_state_ns = t if self.last_state_ns is None else \
+                    max(t, self.last_state_ns)
             if self.bag is not None:
                 if topic not in self.bag.topics:
                     self._register(topic)
@@ -194,8 +224,13 @@ class _Monitor:
         return cb
 
     @property
+    def state_count(self) -> int:
+        """States received so far (a stalled graph's measure of progress)."""
+        return self.rows[topics.STATE_TOPIC].n if self.realtime else self.grids['states'].count
+
+    @property
     def started(self) -> bool:
-        return self.grids['states'].count > 0
+        return self.state_count > 0
 
     def missing(self) -> dict[str, list[int]]:
         """Stamps [ns] not (yet) received, per kind, of every sample the metrics need."""
@@ -204,12 +239,17 @@ class _Monitor:
     def complete(self) -> bool:
         """Every sample the metrics need, and the final /clock tick, have arrived (the
         processes' topics come by different paths: the last state can arrive before the
-        last controls)."""
+        last controls). Real time: the state stamped at the end has arrived."""
+        if self.realtime:
+            return (self.start_ns is not None and self.last_state_ns is not None
+                    and self.last_state_ns >= self.start_ns + self.run_ns)
         return (self.last_clock_ns is not None and self.last_clock_ns >= self.end_ns
                 and all(g.full() for g in self.grids.values()))
 
     def result(self, settings: Settings, wall: float) -> GraphResult:
         from . import run_decoder as rd
+        if self.realtime:
+            return self._result_real_time(settings, wall)
         r = settings.rates
         n = r.steps(settings.scenario.duration_s)
         for what, g in self.grids.items():
@@ -231,6 +271,27 @@ class _Monitor:
                   'controls': g['controls'].count, 'actuators': g['actuator samples'].count}
         return GraphResult(t_ns * 1e-9, g['states'].values[:n].copy(), att.copy(), ucmd.copy(),
                            saturated, g['states'].values[n].copy(), n * r.plant_dt, wall, counts)
+
+
+    def _result_real_time(self, settings: Settings, wall: float) -> GraphResult:
+        from . import run_decoder as rd
+        if self.start_ns is None:
+            raise RuntimeError('the monitor got no /heli/start: the plant never started')
+        r = settings.rates
+        run = rd.assemble_real_time(self.rows, self.start_ns, self.start_ns + self.run_ns,
+                                    r.plant_ns)
+        counts = {'state': self.rows[topics.STATE_TOPIC].n,
+                  'attitude_cmd': self.rows[topics.ATTITUDE_CMD_TOPIC].n,
+                  'controls': self.rows[topics.CONTROLS_TOPIC].n,
+                  'actuators': self.rows[topics.ACTUATORS_TOPIC].n,
+                  'state_gaps': run.gaps, 'max_state_gap_s': run.max_gap_ns * 1e-9,
+                  'unpaired_states': run.unpaired}
+        c_t, c = self.rows[topics.CONTROLS_TOPIC].sorted()
+        ucmd = c[np.maximum(np.searchsorted(c_t, run.t_ns, side='right') - 1, 0)] \
+            if len(c_t) else np.full((len(run.t_ns), 4), np.nan)
+        return GraphResult((run.t_ns - self.start_ns) * 1e-9, run.x, run.att, ucmd,
+                           run.saturated, run.x_final, (run.t_final_ns - self.start_ns) * 1e-9,
+                           wall, counts)
 
 
 def init_context(domain_id: int, args: list[str]):
@@ -256,12 +317,17 @@ def run_graph(scenario: str, preset: str = 'default', vehicle: str | None = None
               mapping: str | None = None, processes: bool = False, domain_id: int | None = None,
               executor: str = 'events', timeout_s: float = 60.0,
               duration_s: float | None = None, bag_dir: Path | None = None,
-              air_data: str | None = None) -> tuple[GraphResult, dict, Settings]:
-    """Fly a scenario through the node graph in lockstep for its duration (or duration_s
-    [s]); returns (result, metrics, settings). With bag_dir, every topic is recorded
-    there as a rosbag2 (MCAP) bag, closed even when the flight is interrupted. The run
-    fails when no new state arrives for timeout_s [s] of wall time (a stalled graph).
-    air_data: 'measured' or 'steady_wind' instead of the configured mode."""
+              air_data: str | None = None, realtime: bool = False,
+              stagger_s: float = 0.0) -> tuple[GraphResult, dict, Settings]:
+    """Fly a scenario through the node graph in lockstep (or, realtime, on wall clocks:
+    the plant starts once the graph is ready, heli_plant.node) for its duration (or
+    duration_s [s]); returns (result, metrics, settings). Real time adds to the
+    result's counts the state gaps (the plant fell behind, or states were lost). With
+    bag_dir, every topic is recorded there as a rosbag2 (MCAP) bag, closed even when the
+    flight is interrupted. The run fails when no new state arrives for timeout_s [s] of
+    wall time (a stalled graph). air_data: 'measured' or 'steady_wind' instead of the
+    configured mode. stagger_s (processes): start the nodes one by one, plant first and
+    trajectory last, that far apart [s]."""
     settings = load_settings(scenario, preset, vehicle, mapping)
     settings = settings.with_duration(duration_s)
     if air_data is not None:
@@ -269,12 +335,18 @@ def run_graph(scenario: str, preset: str = 'default', vehicle: str | None = None
             raise ConfigError(f'air_data: expected one of {list(AIR_DATA_MODES)}, '
                               f'got {air_data!r}')
         settings = dataclasses.replace(settings, air_data=air_data)
-    check_duration(settings)  # before flying: a flight shorter than the settling time
+    check_duration(settings)  # before flying: a flight shorter than the settling time,
+    check_path(settings)      # a path into the ground
+    from heli_plant.model import SimulatedPlant  # ... and a start it cannot fly (on the
+    SimulatedPlant(settings.scenario, settings.plant, settings.rotor,  # ground, no trim)
+                   settings.rates.plant_dt)
     cdir = config_dir()
     pfile = preset if preset.endswith('.yaml') else str(cdir / 'presets' / f'{preset}.yaml')
     args = ros_args([str(cdir / 'heli.yaml'), pfile], scenario, vehicle, mapping)
     args += ['-p', f'heli_plant:duration_s:={settings.scenario.duration_s}',
              '-p', f'air_data:={settings.air_data}']
+    if realtime:
+        args += ['-p', 'lockstep:=false']
     if domain_id is None:
         domain_id = int(os.environ.get('ROS_DOMAIN_ID', '0'))
     from .bag import BagWriter
@@ -292,22 +364,34 @@ def run_graph(scenario: str, preset: str = 'default', vehicle: str | None = None
             'mapping_vehicle': settings.mapping.name, 'air_data': settings.air_data,
             'control_limits_rad': json.dumps([list(settings.plant.u_min),
                                               list(settings.plant.u_max)]),
-            'run': 'four processes' if processes else f'one process, {executor} executor'})
+            'run': 'four processes' if processes else f'one process, {executor} executor',
+            'clock': 'real time' if realtime else 'lockstep'})
     try:
         if processes:
-            res = _run_processes(settings, args, domain_id, timeout_s, bag=bag)
+            res = _run_processes(settings, args, domain_id, timeout_s, bag=bag,
+                                 realtime=realtime, stagger_s=stagger_s)
         else:
-            res = _run_in_process(settings, args, domain_id, executor, timeout_s, bag=bag)
+            res = _run_in_process(settings, args, domain_id, executor, timeout_s, bag=bag,
+                                  realtime=realtime)
         if bag is not None:
             bag.custom_data['wall_time_s'] = repr(res.wall_time_s)
     finally:
         if bag is not None:
             bag.close()
+    return res, graph_metrics(res, settings, realtime), settings
+
+
+def graph_metrics(res: GraphResult, settings: Settings, realtime: bool = False) -> dict:
+    """The metrics of a graph run against the scenario's path (real time: from the
+    plant's start, with the state gaps)."""
     sc = settings.scenario
     metrics = compute_metrics(res.t, res.x, res.att_cmd, res.saturated, path_of(sc),
                               sc.settle_time_s, res.t_final, res.wall_time_s, sc.ground_alt_m,
                               ground_clearance(settings), None, sc.mte, sc.wind.steady_N)
-    return res, metrics, settings
+    if realtime:  # what real time adds: the plant fell behind, or states were lost
+        metrics['state_gaps'] = res.counts['state_gaps']
+        metrics['max_state_gap_s'] = res.counts['max_state_gap_s']
+    return metrics
 
 
 def ground_clearance(settings) -> float:
@@ -331,7 +415,8 @@ def _spin_until(executor, done, timeout_s: float, what: str, progress):
                                f'(stuck after {last} states)')
 
 
-def _run_in_process(settings, args, domain_id, executor_kind, timeout_s, bag=None) -> GraphResult:
+def _run_in_process(settings, args, domain_id, executor_kind, timeout_s, bag=None,
+                    realtime=False) -> GraphResult:
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.experimental import EventsExecutor
 
@@ -343,7 +428,8 @@ def _run_in_process(settings, args, domain_id, executor_kind, timeout_s, bag=Non
     nodes = []
     ex = None
     try:
-        monitor = _Monitor(ctx, bag, settings, wait_for=RUN_PUBLISHERS)
+        monitor = _Monitor(ctx, bag, settings, wait_for=_run_publishers(realtime),
+                           realtime=realtime)
         nodes.append(monitor.node)
         for cls in (TrajNode, SlowNode, FastNode):
             nodes.append(cls(context=ctx))
@@ -356,17 +442,29 @@ def _run_in_process(settings, args, domain_id, executor_kind, timeout_s, bag=Non
         # (one process: the monitor's subscriptions are matched at once, at the first poll)
         _spin_until(ex, lambda: monitor.poll() and (plant.finished or plant.failed), timeout_s,
                     'the graph',
-                    lambda: monitor.grids['states'].count)
+                    lambda: monitor.state_count)
         wall = time.perf_counter() - wall0
         if plant.failed:
             raise RuntimeError(f'the plant stopped: {plant.failed}')
         # let the monitor take the last messages
         t_last = time.monotonic()
-        while not monitor.complete() and time.monotonic() - t_last < 5.0:
+        while not monitor.complete() and time.monotonic() - t_last < DRAIN_S:
             ex.spin_once(timeout_sec=0.01)
         return monitor.result(settings, wall)
     finally:
         teardown(ex, nodes, ctx)
+
+
+#: wall time [s] the runner waits, after the plant has finished, for its last samples
+DRAIN_S = 5.0
+
+
+def _missing_text(monitor) -> str:
+    if monitor.realtime:
+        return (f'the last state is stamped {(monitor.last_state_ns or 0) * 1e-9:.9f} s, '
+                f'the run ends at {((monitor.start_ns or 0) + monitor.run_ns) * 1e-9:.9f} s')
+    return '; '.join(f'{len(gone)} {what}' for what, gone in monitor.missing().items()) or \
+        'the last /clock tick'
 
 
 def _tail(path: Path, lines: int = 15) -> str:
@@ -377,7 +475,9 @@ def _tail(path: Path, lines: int = 15) -> str:
 
 
 def _run_processes(settings, args, domain_id, timeout_s, log_dir: Path | None = None,
-                   bag=None) -> GraphResult:
+                   bag=None, realtime=False, stagger_s: float = 0.0) -> GraphResult:
+    """The four nodes as processes; stagger_s > 0: started one by one in reverse order
+    (plant first, trajectory last), stagger_s [s] of wall time apart."""
     import tempfile
 
     from rclpy.executors import SingleThreadedExecutor
@@ -391,30 +491,49 @@ def _run_processes(settings, args, domain_id, timeout_s, log_dir: Path | None = 
     monitor = None
     ex = None
     try:
-        monitor = _Monitor(ctx, bag, settings, wait_for=RUN_PUBLISHERS)
+        monitor = _Monitor(ctx, bag, settings, wait_for=_run_publishers(realtime),
+                           realtime=realtime)
         ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(monitor.node)
         plant_args = list(args) + PLANT_WAITS
-        for pkg, exe in NODE_EXECUTABLES:
+        order = NODE_EXECUTABLES if stagger_s <= 0 else NODE_EXECUTABLES[::-1]
+        for k, (pkg, exe) in enumerate(order):
+            if k and stagger_s > 0:  # one by one, as a user with `ros2 run` would
+                t_next = time.monotonic() + stagger_s
+                while time.monotonic() < t_next:
+                    ex.spin_once(timeout_sec=0.02)
+                    monitor.poll()
             cmd = [str(bindir / exe)] + (plant_args if pkg == 'heli_plant' else args)
             logs.append(log_dir / f'{pkg}.log')
             with open(logs[-1], 'w') as log:  # a file, never an undrained pipe
                 procs.append(subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT))
         wall0 = time.perf_counter()
         first = [None]
+        finished = [None]  # when the plant process exited, done
 
         def done():
             monitor.poll()
             if first[0] is None and monitor.started:
                 first[0] = time.perf_counter()
+            if monitor.complete():
+                return True
             for p, log in zip(procs, logs):
-                if p.poll() is not None and not monitor.complete():
-                    raise RuntimeError(f'{log.stem} exited early ({p.returncode}); its log '
-                                       f'{log}:\n{_tail(log)}')
-            return monitor.complete()
+                if p.poll() is None:
+                    continue
+                if log.stem == 'heli_plant' and p.returncode == 0:
+                    # finished: its last samples may still be on the way to the monitor
+                    finished[0] = finished[0] or time.monotonic()
+                    if time.monotonic() - finished[0] < DRAIN_S:
+                        continue
+                    raise RuntimeError(f'the plant finished, but {DRAIN_S} s later the '
+                                       f'monitor still misses samples: '
+                                       f'{_missing_text(monitor)}')
+                raise RuntimeError(f'{log.stem} exited early ({p.returncode}); its log '
+                                   f'{log}:\n{_tail(log)}')
+            return False
         try:
             _spin_until(ex, done, timeout_s, 'the graph (processes)',
-                        lambda: monitor.grids['states'].count)
+                        lambda: monitor.state_count)
         except TimeoutError as exc:
             raise TimeoutError(f'{exc}; node logs in {log_dir}:\n' + '\n'.join(
                 f'--- {log.stem}\n{_tail(log, 5)}' for log in logs)) from None

@@ -19,18 +19,16 @@ from heli_common.config import config_dir
 
 from .bag import BagError
 from .graph import init_context, teardown
-from .report import find_bag
+from .report import find_bag, read_metadata
 
 
 def read_raw(bag: Path, topics=None) -> tuple[dict, dict, dict]:
     """{topic: [(log time ns, CDR bytes), ...]} in time order, {topic: type}, custom_data."""
-    import yaml
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
     bag = find_bag(bag)
+    custom = dict(read_metadata(bag).get('custom_data') or {})
     try:
-        info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
-        custom = dict(info.get('custom_data') or {})
         out, types = {}, {}
         with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
             conns = [c for c in r.connections if topics is None or c.topic in topics]
@@ -65,7 +63,12 @@ def replay_controllers(bag: Path, preset: str | None = None, domain_id: int | No
     from heli_slow_ctrl.node import SlowNode
     needed = {topics.STATE_TOPIC, topics.PATH_TOPIC, topics.ATTITUDE_CMD_TOPIC,
               topics.CONTROLS_TOPIC}
-    raw, _, custom = read_raw(bag, needed | {topics.AIR_DATA_TOPIC})
+    raw, _, custom = read_raw(bag, needed | {topics.AIR_DATA_TOPIC, topics.START_TOPIC})
+    if raw.pop(topics.START_TOPIC, None) or custom.get('clock') == 'real time':
+        raise BagError(f'{bag}: recorded in real time: which inputs each controller tick had '
+                       'is not in the bag (they came as they came), so there is nothing exact '
+                       'to replay; replay-controllers needs a lockstep bag (heli fly without '
+                       '--realtime); heli report reads this one')
     air = raw.pop(topics.AIR_DATA_TOPIC, [])
     missing = needed - {t for t, v in raw.items() if v}
     if missing:
@@ -75,7 +78,11 @@ def replay_controllers(bag: Path, preset: str | None = None, domain_id: int | No
     pfile = preset if preset.endswith('.yaml') else str(cdir / 'presets' / f'{preset}.yaml')
     if not Path(pfile).is_file():
         raise BagError(f'unknown preset {preset!r} ({pfile} not found)')
-    args = ['--ros-args', '--params-file', str(cdir / 'heli.yaml'), '--params-file', pfile]
+    from heli_common.schema import CONTROLLERS, load_node_parameters
+    for node in CONTROLLERS:  # a bad preset: one line naming it, before any node starts
+        load_node_parameters(node, pfile, cdir)
+    args = ['--ros-args', '--log-level', 'WARN', '--params-file', str(cdir / 'heli.yaml'),
+            '--params-file', pfile]
     if 'scenario_file' in custom:  # the steady wind the controllers knew
         args += ['-p', f'scenario:={custom["scenario_file"]}']
     # what the recorded controllers knew of the air (bags from before the setting: the
@@ -171,10 +178,12 @@ def play(bag: Path, rate: float = 1.0, topics=None, start_s: float = 0.0, loop: 
     if not (rate > 0 and math.isfinite(rate)):
         raise BagError(f'rate must be a positive number, got {rate}')
     if topics:
-        import yaml
-        info = yaml.safe_load(
-            (find_bag(bag) / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
-        have = {t['topic_metadata']['name'] for t in info['topics_with_message_count']}
+        info = read_metadata(find_bag(bag))
+        try:
+            have = {t['topic_metadata']['name'] for t in info['topics_with_message_count']}
+        except (KeyError, TypeError):
+            raise BagError(f'{bag}/metadata.yaml: topics_with_message_count: not as rosbag2 '
+                           'writes it') from None
         unknown = set(topics) - have
         if unknown:
             raise BagError(f'{bag}: no topics {sorted(unknown)} in the bag '

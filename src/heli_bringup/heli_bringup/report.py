@@ -11,12 +11,14 @@ vehicle's travel limits come from the bag's ``custom_data``, written by ``heli f
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from heli_analysis.metrics import attitude_in_effect, compute_metrics
+from heli_analysis.verdict import MTE_STANDARDS
 from heli_common.horizon import Horizon, interpolate
 from heli_ros import convert, topics
 
@@ -37,6 +39,7 @@ class RecordedRun:
     horizons: dict
     custom: dict
     counts: dict
+    start_ns: int = 0  # the run's time 0 in the stamps' time [ns] (real time: /heli/start)
 
 
 def find_bag(path: Path) -> Path:
@@ -51,18 +54,56 @@ def find_bag(path: Path) -> Path:
     raise BagError(f'{path}: not a bag directory (no metadata.yaml) nor a run directory with bag/')
 
 
+def read_metadata(bag: Path) -> dict:
+    """The ``rosbag2_bagfile_information`` of a bag directory's metadata.yaml; one-line
+    BagError when it is not one."""
+    import yaml
+    try:
+        info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+        if not isinstance(info, dict):
+            raise TypeError(f'a {type(info).__name__}, not a mapping')
+        info['topics_with_message_count'] = list(info.get('topics_with_message_count') or [])
+        dict(info.get('custom_data') or {})
+        return info
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, 'problem_mark', None)
+        where = f':{mark.line + 1}:{mark.column + 1}' if mark is not None else ''
+        raise BagError(f'{bag}/metadata.yaml{where}: not valid YAML: '
+                       f'{getattr(exc, "problem", None) or type(exc).__name__}') from None
+    except (OSError, UnicodeDecodeError, KeyError, TypeError, ValueError) as exc:
+        raise BagError(f'{bag}/metadata.yaml: not a rosbag2 metadata file '
+                       f'({type(exc).__name__}: {" ".join(str(exc).split())})') from None
+
+
+def _custom_number(bag: Path, custom: dict, key: str, default: float) -> float:
+    """A number of the bag's custom_data (written by heli fly); BagError naming it."""
+    try:
+        return float(custom.get(key, default))
+    except (TypeError, ValueError):
+        raise BagError(f'{bag}/metadata.yaml: custom_data.{key}: not a number: '
+                       f'{custom.get(key)!r}') from None
+
+
+def _custom_json(bag: Path, custom: dict, key: str, default, shape: tuple):
+    """A JSON array of numbers in the bag's custom_data, of the given shape; BagError
+    naming it."""
+    try:
+        v = np.asarray(json.loads(custom[key]) if key in custom else default, dtype=float)
+        if v.shape != shape or not np.all(np.isfinite(v)):
+            raise ValueError(f'shape {v.shape}, expected {shape}, finite')
+        return v.tolist()
+    except (TypeError, ValueError) as exc:
+        raise BagError(f'{bag}/metadata.yaml: custom_data.{key}: not a JSON array of '
+                       f'numbers as heli fly writes it ({exc})') from None
+
+
 def read_run(path: Path) -> RecordedRun:
     """Read a bag written by ``heli fly`` into arrays; clear errors for anything else."""
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
     bag = find_bag(path)
     horizons = {}
-    try:
-        import yaml
-        info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
-        custom = dict(info.get('custom_data') or {})
-    except Exception as exc:
-        raise BagError(f'{bag}/metadata.yaml: not a rosbag2 metadata file: {exc}') from None
+    custom = dict(read_metadata(bag).get('custom_data') or {})
     try:
         with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
             present = {c.topic for c in r.connections}
@@ -71,16 +112,25 @@ def read_run(path: Path) -> RecordedRun:
             if not need <= present:
                 raise BagError(f'{bag}: not a heli-fc run: missing topics '
                                f'{sorted(need - present)}')
-            conns = [c for c in r.connections if c.topic in need | {topics.CONTROLS_TOPIC}]
+            conns = [c for c in r.connections
+                     if c.topic in need | {topics.CONTROLS_TOPIC, topics.START_TOPIC}]
             counts = {c.topic: c.msgcount for c in r.connections}
+            start_ns = None
+            path_msgs = []
             rows = {k.topic: rd.Rows(k, counts.get(k.topic, 0)) for k in rd.KINDS}
             for c, _, raw in r.messages(connections=conns):
                 m = r.deserialize(raw, c.msgtype)
                 if c.topic in rows:
                     rows[c.topic].take(m)
+                elif c.topic == topics.START_TOPIC:
+                    start_ns = convert.msg_to_start(m)[0] if start_ns is None else start_ns
                 else:
-                    t0, times, p, v, a, psi = convert.msg_to_horizon_arrays(m)
-                    horizons[t0] = Horizon(times, p, v, a, psi)
+                    path_msgs.append(m)
+            # the horizons' times from the run's start (real time: wall-clock stamps as
+            # doubles would lose the precision of the interpolation)
+            for m in path_msgs:
+                t0, times, p, v, a, psi = convert.msg_to_horizon_arrays(m, start_ns or 0)
+                horizons[t0] = Horizon(times, p, v, a, psi)
             states, cmds = rows[topics.STATE_TOPIC], rows[topics.ATTITUDE_CMD_TOPIC]
             acts, ctl = rows[topics.ACTUATORS_TOPIC], rows[topics.CONTROLS_TOPIC]
     except BagError:
@@ -90,6 +140,8 @@ def read_run(path: Path) -> RecordedRun:
     if not states.n or not cmds.n or not horizons:
         raise BagError(f'{bag}: the bag holds no flight (states {states.n}, commands '
                        f'{cmds.n}, horizons {len(horizons)})')
+    if start_ns is not None or custom.get('clock') == 'real time':
+        return _real_time_run(bag, rows, start_ns, horizons, custom, counts)
     s_t, s_x = states.sorted()
     c_t, c = cmds.sorted()
     a_t, a = acts.sorted()
@@ -114,19 +166,37 @@ def read_run(path: Path) -> RecordedRun:
                        a[k][:, rd.SATURATED] > 0.5, horizons, custom, counts)
 
 
-class _RecordedPath:
-    """The commanded path as the slow loop saw it: the latest horizon, interpolated."""
+def _real_time_run(bag, rows, start_ns, horizons, custom, counts) -> RecordedRun:
+    """A run recorded in real time: from the plant's start (/heli/start), the states as
+    they came (rd.assemble_real_time: gaps counted, not an error)."""
+    if start_ns is None:
+        raise BagError(f'{bag}: a real-time run without /heli/start: the run\'s time 0 is '
+                       'unknown (was the recording started after the flight?)')
+    try:
+        run = rd.assemble_real_time(rows, start_ns)
+    except ValueError as exc:
+        raise BagError(f'{bag}: {exc}') from None
+    custom = dict(custom, state_gaps=str(run.gaps), max_state_gap_s=repr(run.max_gap_ns * 1e-9))
+    return RecordedRun((run.t_ns - start_ns) * 1e-9, run.dt_ns * 1e-9, run.x, run.att,
+                       run.u_act, run.saturated, horizons, custom, counts, start_ns)
 
-    def __init__(self, horizons: dict):
+
+class _RecordedPath:
+    """The commanded path as the slow loop saw it: the latest horizon (stamps [ns] in the
+    stamps' time, times [s] since start_ns), interpolated, at the run's time t [s]."""
+
+    def __init__(self, horizons: dict, start_ns: int = 0):
         self.stamps = np.array(sorted(horizons))
         self.h = horizons
+        self.start_ns = start_ns
 
     def sample_many(self, times):
         times = np.atleast_1d(times)
         p, v, a = (np.empty((len(times), 3)) for _ in range(3))
         psi = np.empty(len(times))
         for i, t in enumerate(times):
-            k = int(self.stamps[np.searchsorted(self.stamps, round(t * 1e9), side='right') - 1])
+            j = np.searchsorted(self.stamps, round(t * 1e9) + self.start_ns, side='right') - 1
+            k = int(self.stamps[max(j, 0)])
             s = interpolate(self.h[k], float(t))
             p[i], v[i], a[i], psi[i] = s.p, s.v, s.a, s.psi
         return p, v, a, psi
@@ -139,25 +209,32 @@ def report(path: Path, out_dir: Path | None = None) -> dict:
     bag = find_bag(path)
     out = Path(out_dir) if out_dir is not None else bag.parent
     out.mkdir(parents=True, exist_ok=True)
-    settle = float(run.custom.get('settle_time_s', 0.0))
-    sim_time = len(run.t) * run.dt_s  # as the batch simulator counts it
-    wall = float(run.custom.get('wall_time_s', 'nan'))
-    rp = _RecordedPath(run.horizons)
+    settle = _custom_number(bag, run.custom, 'settle_time_s', 0.0)
+    sim_time = float(run.t[-1]) + run.dt_s if len(run.t) else 0.0  # as the simulator counts
+    wall = _custom_number(bag, run.custom, 'wall_time_s', math.nan)
+    rp = _RecordedPath(run.horizons, run.start_ns)
+    mte = run.custom.get('mte') or None
+    if mte is not None and mte not in MTE_STANDARDS:
+        raise BagError(f'{bag}/metadata.yaml: custom_data.mte: unknown task element {mte!r} '
+                       f'(known: {", ".join(MTE_STANDARDS)})')
     if run.t[-1] < settle:
         raise BagError(f'{bag}: the run ends at {run.t[-1]:.2f} s, before the settling time '
                        f'{settle} s: no metrics')
     m = compute_metrics(run.t, run.x, run.att_cmd, run.saturated, rp, settle, sim_time,
                         wall if wall == wall else 1.0,
-                        float(run.custom.get('ground_alt_m', 0.0)),
-                        float(run.custom.get('ground_clearance_m', 0.0)), None,
-                        run.custom.get('mte') or None,
-                        json.loads(run.custom.get('steady_wind_ned_mps', '[0, 0, 0]')))
+                        _custom_number(bag, run.custom, 'ground_alt_m', 0.0),
+                        _custom_number(bag, run.custom, 'ground_clearance_m', 0.0), None,
+                        mte, _custom_json(bag, run.custom, 'steady_wind_ned_mps', [0, 0, 0],
+                                          (3,)))
     if wall != wall:  # not recorded (a recovered bag): no wall time, no real-time factor
         del m['wall_time_s'], m['real_time_factor']
+    if 'state_gaps' in run.custom:  # real time, as heli fly --realtime reports it
+        m['state_gaps'] = int(run.custom['state_gaps'])
+        m['max_state_gap_s'] = float(run.custom['max_state_gap_s'])
     p_c, v_c, _, _ = rp.sample_many(run.t)
     fig = plots.tracking_figure(run.t, run.x, run.att_cmd, p_c, v_c)
     fig.savefig(out / 'tracking.png', dpi=110)
-    limits = (json.loads(run.custom['control_limits_rad'])
+    limits = (_custom_json(bag, run.custom, 'control_limits_rad', None, (2, 4))
               if 'control_limits_rad' in run.custom else None)
     fig2 = plots.controls_figure(run.t, run.u_act, *(limits if limits else (None, None)))
     fig2.savefig(out / 'controls.png', dpi=110)

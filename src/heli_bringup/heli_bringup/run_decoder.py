@@ -156,3 +156,61 @@ class Rows:
         """(stamps, rows) in stamp order, one row per stamp (the first kept)."""
         t, first = np.unique(self.t[:self.n], return_index=True)
         return t, self.v[:self.n][first]
+
+
+@dataclass(frozen=True)
+class RealTimeRun:
+    """A real-time run's samples from its start (the live monitor and the bag reader).
+
+    t_ns (n,) the states' stamps [ns] (node time; the run's time is t_ns - start_ns), each
+    with its step's actuator sample (stamped t + dt: the positions at its end, whether the
+    command was clipped in it); x (n, 12); att (n, 3) the commanded attitude in effect
+    [rad] (metrics.attitude_in_effect on the recorded control stamps); u_act (n, 4) [rad];
+    saturated (n, 4) bool; x_final (12,) at t_final_ns; dt_ns the plant period;
+    ``gaps``: intervals between consecutive states longer than dt (a plant that fell
+    behind and skipped ahead, lost messages), ``max_gap_ns``; ``unpaired``: states whose
+    step's actuator sample is missing (dropped from the arrays)."""
+
+    start_ns: int
+    t_ns: np.ndarray
+    x: np.ndarray
+    att: np.ndarray
+    u_act: np.ndarray
+    saturated: np.ndarray
+    x_final: np.ndarray
+    t_final_ns: int
+    dt_ns: int
+    gaps: int
+    max_gap_ns: int
+    unpaired: int
+
+
+def assemble_real_time(rows: dict, start_ns: int, end_ns: int | None = None,
+                       dt_ns: int | None = None) -> RealTimeRun:
+    """The :class:`RealTimeRun` of rows ({topic: Rows} of the four kinds) from start_ns
+    to end_ns [ns] (None: the last state); dt_ns the plant period (None: the smallest
+    interval between states). ValueError when fewer than two states or no attitude
+    command are there."""
+    from heli_analysis.metrics import attitude_in_effect
+    s_t, s_x = rows[topics.STATE_TOPIC].sorted()
+    keep = (s_t >= start_ns) & (s_t <= (end_ns if end_ns is not None else s_t.max(initial=0)))
+    s_t, s_x = s_t[keep], s_x[keep]
+    if len(s_t) < 2:
+        raise ValueError(f'{len(s_t)} states after the start: no run')
+    step = np.diff(s_t)
+    dt = int(dt_ns if dt_ns is not None else step.min())
+    a_t, a = rows[topics.ACTUATORS_TOPIC].sorted()
+    c_t, c = rows[topics.ATTITUDE_CMD_TOPIC].sorted()
+    if not len(c_t):
+        raise ValueError('no attitude command: the slow loop never ticked')
+    ctl_t = rows[topics.CONTROLS_TOPIC].sorted()[0]
+    ts = s_t[:-1]
+    i = np.minimum(np.searchsorted(a_t, ts + dt), max(len(a_t) - 1, 0))
+    paired = (a_t[i] == ts + dt) if len(a_t) else np.zeros(len(ts), dtype=bool)
+    ts, xs, i = ts[paired], s_x[:-1][paired], i[paired]
+    att = attitude_in_effect(ts, ctl_t, c_t, c[:, ATTITUDE], c[:, ATTITUDE_RATE],
+                             c[:, ATTITUDE_ACCEL]) if len(ts) else np.zeros((0, 3))
+    return RealTimeRun(int(start_ns), ts, xs, att, a[i][:, ACTUATOR_POSITION] if len(ts) else
+                       np.zeros((0, 4)), a[i][:, SATURATED] > 0.5 if len(ts) else
+                       np.zeros((0, 4), dtype=bool), s_x[-1].copy(), int(s_t[-1]), dt,
+                       int(np.sum(step > dt)), int(step.max()), int(np.sum(~paired)))

@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 import os
 import re
+import stat
 from pathlib import Path
 from typing import Any, Iterable
 
@@ -65,6 +66,29 @@ StrictLoader.add_implicit_resolver(
     list('-+0123456789.'))
 
 
+#: Most nodes a configuration file may expand to (aliases included): a few hundred bytes
+#: of nested aliases (a "billion laughs") expand to more than memory holds.
+MAX_EXPANDED_NODES = 100_000
+
+
+def _check_expanded(path: str, data: Any) -> None:
+    """ConfigError when ``data`` expands (aliases followed) to more than
+    MAX_EXPANDED_NODES nodes or refers to itself (a recursive alias)."""
+    count, stack = 0, [(data, ())]
+    while stack:
+        node, ancestors = stack.pop()
+        count += 1
+        if count > MAX_EXPANDED_NODES:
+            raise ConfigError(f'{path}: expands to more than {MAX_EXPANDED_NODES} values '
+                              '(nested aliases?)')
+        if isinstance(node, (dict, list)):
+            if id(node) in ancestors:
+                raise ConfigError(f'{path}: a value that contains itself (a recursive alias)')
+            inner = (*ancestors, id(node))
+            children = node.values() if isinstance(node, dict) else node
+            stack.extend((c, inner) for c in children)
+
+
 def load_yaml(path: str | os.PathLike) -> Any:
     """Parse a YAML file (StrictLoader); a missing, unreadable, oversized, non-UTF-8 or
     malformed file is a one-line ConfigError naming it (and the line and column)."""
@@ -73,11 +97,15 @@ def load_yaml(path: str | os.PathLike) -> Any:
         size = os.path.getsize(path)
         if os.path.isdir(path):
             raise ConfigError(f'{path}: a directory, not a YAML file')
+        if not stat.S_ISREG(os.stat(path).st_mode):  # a FIFO would block, a device not end
+            raise ConfigError(f'{path}: not a regular file')
         if size > MAX_FILE_BYTES:
             raise ConfigError(f'{path}: {size} bytes, above the {MAX_FILE_BYTES} bytes a '
                               'configuration file may have')
         with open(path, encoding='utf-8') as f:
-            return yaml.load(f, Loader=StrictLoader)
+            data = yaml.load(f, Loader=StrictLoader)
+        _check_expanded(path, data)
+        return data
     except FileNotFoundError:
         raise ConfigError(f'{path}: file not found') from None
     except PermissionError:
@@ -96,10 +124,20 @@ def load_yaml(path: str | os.PathLike) -> Any:
         raise ConfigError(f'{path}: cannot be read: {exc.strerror or exc}') from None
 
 
+#: The top-level keys a parameter file of the project may have: the graph's nodes and
+#: ROS's wildcard (a typo in a node's name would otherwise be ignored by every node).
+GRAPH_NODES = ('/**', 'heli_traj', 'heli_slow_ctrl', 'heli_fast_ctrl', 'heli_plant')
+
+
 def ros_parameters(path: str | os.PathLike, node_name: str) -> 'Section':
     """The ``node_name: ros__parameters:`` block of a parameter file, as a Section."""
     path = os.fspath(path)
     data = load_yaml(path)
+    if isinstance(data, dict):
+        stray = [k for k in data if k not in GRAPH_NODES]
+        if stray:
+            raise ConfigError(f'{path}: unknown top-level key {stray[0]!r} (a parameter file '
+                              f'holds blocks of {", ".join(GRAPH_NODES)})')
     if not isinstance(data, dict) or node_name not in data:
         raise ConfigError(f'{path}: missing top-level key {node_name!r} '
                           f'(expected "{node_name}: ros__parameters: ...")')
@@ -249,9 +287,11 @@ def named_file(kind: str, name_or_file: str, cdir: Path | None = None) -> Path:
     name = str(name_or_file)
     if name.endswith(('.yaml', '.yml')):
         p = Path(name)
-        if not p.is_file():
+        if p.is_dir():
+            raise ConfigError(f'{p}: a directory, not a {kind} file')
+        if not p.exists():
             raise ConfigError(f'{p}: {kind} file not found')
-        return p
+        return p  # (load_yaml refuses what is not a regular file)
     cdir = config_dir() if cdir is None else Path(cdir)
     p = cdir / f'{kind}s' / f'{name}.yaml'
     if not p.is_file():

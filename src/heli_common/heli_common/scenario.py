@@ -47,7 +47,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from .config import named_file, ros_parameters
+from .config import ConfigError, named_file, ros_parameters
 from .units import KT_TO_MPS
 
 #: Turbulence levels and their wind speed at 20 ft, W20 [kt] (MIL-F-8785C).
@@ -156,6 +156,9 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
         if math.dist((n[i - 1], e[i - 1], alt[i - 1]), (n[i], e[i], alt[i])) < 1e-6:
             raise s.error('waypoints_n_m', f'waypoints {i - 1} and {i} coincide (consecutive '
                           'waypoints must be distinct)')
+    if k == 1 and not s.has('manoeuvre') and speeds_kt[0] != 0.0:
+        raise s.error('speeds_kt', f'one waypoint and no manoeuvre is a hover: its speed must '
+                      f'be 0, got {speeds_kt[0]:g} kt')
     manoeuvre = None
     if s.has('manoeuvre'):
         m = s.section('manoeuvre')
@@ -171,6 +174,9 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
                               math.radians(m.number('heading_change_deg', lo=-180.0, hi=180.0)),
                               m.number('ramp_time_s', lo=0.0, lo_open=True) if kind == 'turn'
                               else 0.0)
+        if manoeuvre.start_s >= duration:
+            raise m.error('start_s', f'the manoeuvre starts at {manoeuvre.start_s:g} s, not '
+                                     f'before the flight ends (duration_s {duration:g} s)')
         if manoeuvre.ramp_time_s > 0.5 * manoeuvre.move_time_s:
             raise m.error('ramp_time_s', 'must be at most move_time_s / 2')
         if alt[0] - manoeuvre.move_N[2] <= ground:
@@ -186,7 +192,9 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
                               w.text('turbulence', choices=tuple(W20_KT)),
                               w.integer('seed', lo=0),
                               w.number('min_speed_mps', lo=0.0, lo_open=True))
-        except ValueError as exc:
+        except ConfigError:
+            raise  # names its own key
+        except ValueError as exc:  # WindParams' own checks
             raise w.error('turbulence', str(exc)) from None
         w.done()
     s.done()

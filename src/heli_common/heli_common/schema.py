@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
-from .config import ConfigError, config_dir, load_yaml, named_file
+from .config import GRAPH_NODES, ConfigError, config_dir, load_yaml, named_file
 
 KINDS = ('double', 'int', 'bool', 'string', 'double_array')
 #: What the controllers know of the air: ``measured`` (an ideal air-data system: the
@@ -184,8 +184,12 @@ PARAMS: tuple[Param, ...] = tuple([
           'commanded velocity (Eq. 22)', _SLOW, NODE, lo=0.0, hi=100.0),
     Param('duration_s', 'double', 's', "stop after this much sim time; 0: the scenario's "
           'duration', ('heli_plant',), NODE, lo=0.0, hi=1e7, read_only=True),
-    Param('wait_subscribers', 'int', '-', 'lockstep: start once this many readers are '
-          'matched to the state', ('heli_plant',), NODE, lo=0, hi=100, read_only=True),
+    Param('wait_subscribers', 'int', '-', 'start once this many readers are matched to '
+          'the state (lockstep and real time; real time, 0: start at once, without '
+          'waiting for the graph)', ('heli_plant',), NODE, lo=0, hi=100, read_only=True),
+    Param('start_delay_s', 'double', 's', 'real time: the flight starts this long after the '
+          'graph is ready (published on /heli/start, so that the path starts with it)',
+          ('heli_plant',), NODE, lo=0.0, hi=60.0, read_only=True),
     *_gains('heli_slow_ctrl', 'slow (position) loop'),
     Param('accel_feedforward', 'bool', '-', 'feed the path acceleration forward into U',
           _SLOW, PRESET),
@@ -310,15 +314,16 @@ def sampled_radius(kp: float, kd: float, ki: float, period_s: float) -> float:
 
 
 def _rule_sampled(values: dict, where: str) -> None:
-    """Every loop in force must be stable as sampled at its node's rate (the fast loop per
-    axis when axes.enabled; the slow loop with its integral)."""
+    """Every stored loop must be stable as sampled at its node's rate, as _rule_gains has
+    it for the continuous loop: the one in force and the ones a change of gains.mode (or,
+    for the fast loop, of axes.enabled) would take; the slow loop with its integral."""
     slow = 'integral.ki' in values
     period = 1.0 / values['rates.slow_hz' if slow else 'rates.fast_hz']
-    kp, kd = pd_gains(values)
     form = {'gains': 'gains.kd', 'poles': 'gains.poles', 'damping': 'gains.zeta'}
-    pairs = [(form[values['gains.mode']], kp, kd)]
-    if not slow and values['axes.enabled']:
-        pairs = [(f'axes.kd[{i}] ({axis})', a, b) for i, (axis, a, b) in enumerate(
+    pairs = [(key, *pd_gains(dict(values, **{'gains.mode': mode})))
+             for mode, key in form.items()]
+    if not slow:
+        pairs += [(f'axes.kd[{i}] ({axis})', a, b) for i, (axis, a, b) in enumerate(
             zip(('roll', 'pitch', 'yaw'), values['axes.kp'], values['axes.kd']))]
     ki = values['integral.ki'] if slow else 0.0
     for key, a, b in pairs:
@@ -389,6 +394,10 @@ def flatten(block: dict, prefix: str = '') -> dict:
 def _block(data: Any, path: str, node: str, required: bool = True) -> dict:
     if not isinstance(data, dict):
         raise ConfigError(f'{path}: expected "NODE: ros__parameters: ..." mappings')
+    stray = [k for k in data if k not in GRAPH_NODES]
+    if stray:
+        raise ConfigError(f'{path}: unknown top-level key {stray[0]!r} (a parameter file '
+                          f'holds blocks of {", ".join(GRAPH_NODES)})')
     if node not in data:
         if required:
             raise ConfigError(f'{path}: missing top-level key {node!r} (expected '

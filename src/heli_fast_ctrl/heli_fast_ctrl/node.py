@@ -40,12 +40,12 @@ class FastNode(ControllerNode):
         return t, (pos, vel, acc)
 
     def tick(self, t: int, x: np.ndarray, realtime: bool):
-        c_stamp, c = self.inputs.latest(None if realtime else t)
+        c_stamp, c = self.upstream_at(t, realtime)
         fresh = c is not None and t - c_stamp <= self.params['input_timeout_s'] * 1e9
         if fresh:
             self.hold = None
             pos, vel, acc = c
-            u = fast_tick(t * 1e-9, x, c_stamp * 1e-9, pos[0:3], pos[3], self.gains,
+            u = fast_tick(self.seconds(t), x, self.seconds(c_stamp), pos[0:3], pos[3], self.gains,
                           self.mapping, vel[0:3], acc[0:3], self.wind_at(None if realtime else t))
             level, text = convert.OK, 'tracking the attitude command'
         else:
@@ -54,10 +54,10 @@ class FastNode(ControllerNode):
             u = fast_control(x, (0.0, 0.0, self.hold[0]), self.hold[1], self.gains, self.mapping,
                              wind=self.wind_at(None if realtime else t))
             age = math.inf if c is None else (t - c_stamp) * 1e-9
-            level, text = convert.ERROR, (f'attitude command stale ({age:.3g} s): '
-                                          'holding level attitude')
+            level, text = convert.ERROR, 'attitude command stale: holding level attitude'
         self.pub.publish(convert.controls_to_msg(t, u))
-        self.report(t, level, text)
+        # (the age as a value: a text that changed every tick would be published every tick)
+        self.report(t, level, text, None if fresh else {'age_s': f'{age:.3g}'})
 
 
 def main(args=None):

@@ -10,7 +10,12 @@ graph lists), and its controls subscription with a publisher (heli_ros.start); i
 advances past a fast-loop tick t only when the control stamped t has arrived (or, after
 lockstep_grace_s, holds the last control and says so). Between fast ticks it holds the
 command (sample and hold). Real time: a wall timer at the plant rate with the latest
-control.
+control, and a defined start whatever order the nodes were started in: once the graph is
+ready (the state matched with ``wait_subscribers`` readers, the two controllers among
+them; a publisher on the controls, the attitude command and the path) the plant picks
+the start time, ``start_delay_s`` ahead, and publishes it, latched, on /heli/start. The
+trajectory node starts the path then (path time 0); the first state is published then.
+Before it nothing is published but /diagnostics (WARN: what the graph still lacks).
 """
 from __future__ import annotations
 
@@ -18,6 +23,7 @@ from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Header
 
 from heli_common.state import CONTROL_NAMES, CONTROL_SIZE
 from heli_ros import convert, inputs, start, topics
@@ -62,6 +68,7 @@ class PlantNode(LoopNode):
                                                      self.on_controls, topics.LOCKSTEP_QOS)
         self.one_publisher(self.controls_sub, topics.CONTROLS_TOPIC)
         self.controls_stamp = None  # the newest control taken [ns] (real time)
+        self.start_ns = None  # real time: the start chosen once the graph is ready [ns]
         if self.lockstep:
             self.grace_timer(self.advance)
             self.get_logger().info(
@@ -69,9 +76,11 @@ class PlantNode(LoopNode):
                 f'for {self.params["wait_subscribers"]} state subscribers and a controls '
                 'publisher')
         else:
+            self.start_pub = self.create_publisher(Header, topics.START_TOPIC, topics.START_QOS)
             self.create_timer(self.dt_ns * 1e-9, self.on_timer)
             self.get_logger().info(
-                f'scenario {self.scenario.name}, vehicle {self.vehicle.name}, real time')
+                f'scenario {self.scenario.name}, vehicle {self.vehicle.name}, real time: '
+                f'starting {self.params["start_delay_s"]:g} s after the graph is ready')
 
     def now_ns(self) -> int:
         """The plant's own time [ns] (it owns the clock in lockstep)."""
@@ -111,6 +120,21 @@ class PlantNode(LoopNode):
                 and start.matched(self, self.air_pub, air_n, air_k)[0]
                 and start.matched(self, self.act_pub)[0]
                 and self.controls_sub.get_publisher_count() >= 1)
+
+    def awaiting(self) -> list[str]:
+        """Real time: what the graph still lacks before the start (empty: ready): the
+        state's readers as in lockstep (:meth:`ready`), a publisher on the controls, the
+        attitude command and the path (the three other nodes). wait_subscribers 0: none
+        (a plant alone starts at once, holding its trim controls)."""
+        n = self.params['wait_subscribers']
+        if n == 0:
+            return []
+        ok, what = start.matched(self, self.state_pub, n, min(n, 2))
+        lacking = [] if ok else [f'state readers: {what}']
+        lacking += [f'a publisher on {topic}' for topic in
+                    (topics.CONTROLS_TOPIC, topics.ATTITUDE_CMD_TOPIC, topics.PATH_TOPIC)
+                    if self.count_publishers(topic) < 1]
+        return lacking
 
     def advance(self):
         if self.finished or self.failed:
@@ -183,20 +207,32 @@ class PlantNode(LoopNode):
         return True
 
     def on_timer(self):
-        """Real time: integrate up to the wall clock (the samples are stamped with it), at
-        most MAX_CATCH_UP steps per call; further behind, skip ahead and say so."""
+        """Real time: wait for the graph and start (see the module docstring); then
+        integrate up to the wall clock (the samples are stamped with it), at most
+        MAX_CATCH_UP steps per call; further behind, skip ahead and say so."""
         now = (self.get_clock().now().nanoseconds // self.dt_ns) * self.dt_ns
         if not self.started:
+            if self.start_ns is None:
+                lacking = self.awaiting()
+                if lacking:
+                    self.report(now, convert.WARN, 'waiting for the graph: ' + '; '.join(lacking))
+                    return
+                delay = round(self.params['start_delay_s'] * 1e9 / self.dt_ns) * self.dt_ns
+                self.start_ns = now + delay
+                self.start_pub.publish(convert.start_to_msg(self.start_ns))
+                self.report(now, convert.OK, f'graph ready: the flight starts at '
+                            f'{self.start_ns * 1e-9:.3f} s', every_ns=0)
+            if now < self.start_ns:
+                return
             self.started = True
-            self.t = now
-            self.t_start = now
+            self.t = self.t_start = self.start_ns
             self.t_end = self.t + self.t_end
             self.publish_state()
             return
         if now - self.t > MAX_CATCH_UP * self.dt_ns:
             self.report(now, convert.WARN, f'fell {(now - self.t) * 1e-9:.3f} s behind real '
                         'time: skipped ahead (the state is held over the gap)', every_ns=0)
-            self.t = now - self.dt_ns
+            self.t = max(self.t, min(now, self.t_end) - self.dt_ns)  # the end stays a step
         while self.t < min(now, self.t_end) and not self.failed:
             self.step()
         if self.t >= self.t_end:

@@ -54,6 +54,20 @@ def from_stamp(stamp) -> int:
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
+def start_to_msg(t_ns: int):
+    """/heli/start: the real-time flight's start [ns] as a std_msgs/Header in the world
+    frame."""
+    from std_msgs.msg import Header
+    return Header(stamp=to_stamp(t_ns), frame_id=WORLD_FRAME)
+
+
+def msg_to_start(m) -> tuple[int]:
+    """(start [ns],) of a /heli/start message; MessageError if it is not one."""
+    if m.frame_id != WORLD_FRAME:
+        raise MessageError(f'start must be in {WORLD_FRAME}, got {m.frame_id!r}')
+    return (from_stamp(m.stamp),)
+
+
 def last_tick(t_ns: int, period_ns: int) -> int:
     """The latest tick of a loop with period period_ns at or before t_ns."""
     return (t_ns // period_ns) * period_ns
@@ -142,10 +156,11 @@ def horizon_to_msg(t0_ns: int, step_ns: int, p: np.ndarray, v: np.ndarray, a: np
     return m
 
 
-def msg_to_horizon_arrays(m: MultiDOFJointTrajectory):
-    """MultiDOFJointTrajectory -> (stamp [ns], times [s], p, v, a, psi (unwrapped)): in
-    map_ned, 1 to MAX_PATH_POINTS points, times strictly increasing from the stamp, each
-    point with one transform (unit rotation), velocity and acceleration, all finite."""
+def msg_to_horizon_arrays(m: MultiDOFJointTrajectory, epoch_ns: int = 0):
+    """MultiDOFJointTrajectory -> (stamp [ns], times [s] since epoch_ns [ns], p, v, a, psi
+    (unwrapped)): in map_ned, 1 to MAX_PATH_POINTS points, times strictly increasing from
+    the stamp, each point with one transform (unit rotation), velocity and acceleration,
+    all finite."""
     if m.header.frame_id != WORLD_FRAME:
         raise MessageError(f'path must be in {WORLD_FRAME}, got {m.header.frame_id!r}')
     if not 1 <= len(m.points) <= MAX_PATH_POINTS:
@@ -156,7 +171,7 @@ def msg_to_horizon_arrays(m: MultiDOFJointTrajectory):
         if not (len(pt.transforms) >= 1 and len(pt.velocities) >= 1
                 and len(pt.accelerations) >= 1):
             raise MessageError(f'path point {k} lacks a transform, velocity or acceleration')
-        times.append((t0 + from_stamp(pt.time_from_start)) * 1e-9)
+        times.append((t0 - epoch_ns + from_stamp(pt.time_from_start)) * 1e-9)
         if k and not times[k] > times[k - 1]:
             raise MessageError(f'path point {k}: times must increase')
         tr = pt.transforms[0]

@@ -242,7 +242,13 @@ class ControllerNode(LoopNode):
         topic, typ, self.upstream_name = upstream
         self.inputs = inputs.StampBuffer(keep=50)
         self.pending: dict[int, object] = {}
+        #: the origin of the controllers' float times [ns]: 0 in lockstep (sim time, as
+        #: in the batch simulator); in real time the whole second the node started in, so
+        #: that wall-clock stamps (1.8e9 s: 0.24 us steps as doubles) do not lose the
+        #: precision the attitude feed-forward's second differences need
+        self.epoch_ns = 0 if self.lockstep else (self.now_ns() // 1_000_000_000) * 1_000_000_000
         self.last_state = None
+        self.last_tick_ns = None  # real time: the state stamp of the last tick [ns]
         self.first_state_ns = None
         self.hold = None
         # the state last: discovery announces the inputs before the one the plant's start
@@ -259,6 +265,18 @@ class ControllerNode(LoopNode):
             self.grace_timer(self.process)
         else:
             self.create_timer(self.period * 1e-9, self.on_timer)
+
+    def seconds(self, t_ns: int) -> float:
+        """A stamp [ns] as the controllers' float time [s] (since epoch_ns)."""
+        return (t_ns - self.epoch_ns) * 1e-9
+
+    def upstream_at(self, t: int, realtime: bool):
+        """(stamp [ns], value) of the upstream input for a tick at t [ns]: the latest
+        stamped at or before t (lockstep: the tick waited for it); in real time, where t is
+        the state's stamp and an input computed after it may be there already, the newest
+        if none is that old. (None, None) before any."""
+        got = self.inputs.latest(t)
+        return self.inputs.latest() if realtime and got[0] is None else got
 
     def on_state(self, msg) -> None:
         import numpy as np
@@ -322,17 +340,22 @@ class ControllerNode(LoopNode):
             self.tick(t, self.pending.pop(t), False)
 
     def on_timer(self) -> None:
-        """Real time: tick on the latest values. Until the upstream input has arrived once,
-        wait for it up to input_timeout_s after the first state (start-up order), then
-        tick anyway (the safe behaviour)."""
-        if self.last_state is None:
-            return
+        """Real time: tick on the latest state, at its own stamp (the path interpolated and
+        the attitude command carried forward to the time the state was sampled, so that the
+        timers' jitter does not enter the commands), once per state. Until the upstream
+        input has arrived once, wait for it up to input_timeout_s after the first state
+        (start-up order), then tick anyway (the safe behaviour)."""
         now = self.get_clock().now().nanoseconds
+        if self.last_state is None:
+            self.report(now, convert.WARN, "waiting for the plant's state (it starts when "
+                        'the graph is ready)')
+            return
         if self.first_state_ns is None:
             self.first_state_ns = now
         if self.watch_publishers(now):
             return  # the ERROR stays up while a second publisher is there
-        age = now - self.last_state[0]
+        t, x = self.last_state
+        age = now - t
         if age > self.params['input_timeout_s'] * 1e9:
             self.report(now, convert.ERROR, 'state stale: not ticking (is the plant running?)',
                         {'age_s': f'{age * 1e-9:.3f}'})
@@ -341,4 +364,7 @@ class ControllerNode(LoopNode):
                 now - self.first_state_ns < self.params['input_timeout_s'] * 1e9:
             self.report(now, convert.WARN, f'waiting for the first {self.upstream_name}')
             return
-        self.tick(now, self.last_state[1], True)
+        if t == self.last_tick_ns:
+            return  # no new state since the last tick
+        self.last_tick_ns = t
+        self.tick(t, x, True)

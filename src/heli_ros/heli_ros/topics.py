@@ -22,6 +22,8 @@ topic                    type                             rate     content
                                                                    step [m/s; map_ned]
 /diagnostics             diagnostic_msgs/DiagnosticArray  each     OK / WARN / ERROR
 /clock                   rosgraph_msgs/Clock              plant    sim time (lockstep)
+/heli/start              std_msgs/Header                  once     real time: the flight's
+                                                                   start (stamp), latched
 =======================  ===============================  =======  ==========================
 """
 from __future__ import annotations
@@ -45,6 +47,9 @@ ATTITUDE_CMD_NAMES = ('roll', 'pitch', 'yaw', 'collective')
 CONTROLS_NAMES = CONTROL_NAMES
 ACTUATORS_TOPIC = '/heli/actuators'
 CLOCK_TOPIC = '/clock'
+#: Real time: the plant's start time [stamp], once, latched (START_QOS). The path starts
+#: then (path time 0); lockstep starts at sim time 0 and has no start message.
+START_TOPIC = '/heli/start'
 
 #: Node topics: reliable and volatile, with a deep writer history. Lockstep must not lose a
 #: sample: a matched reliable reader that lags (a monitor, a recorder in another process)
@@ -67,5 +72,6 @@ CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
 DIAGNOSTICS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50,
                              reliability=ReliabilityPolicy.RELIABLE)
-
-
+#: /heli/start: reliable, transient-local, the one message kept: a node that joins a
+#: running flight (a restarted trajectory node, ``ros2 topic echo``) gets the start time.
+START_QOS = CLOCK_QOS

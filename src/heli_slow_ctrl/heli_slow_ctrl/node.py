@@ -41,16 +41,17 @@ class SlowNode(ControllerNode):
         self.gains = SlowGains.from_parameters(self.params)
 
     def parse_upstream(self, msg):
-        t0, times, p, v, a, psi = convert.msg_to_horizon_arrays(msg)
+        t0, times, p, v, a, psi = convert.msg_to_horizon_arrays(msg, self.epoch_ns)
         return t0, Horizon(times, p, v, a, psi)
 
     def tick(self, t: int, x: np.ndarray, realtime: bool):
-        h_stamp, h = self.inputs.latest(None if realtime else t)
+        h_stamp, h = self.upstream_at(t, realtime)
         timeout_ns = self.params['input_timeout_s'] * 1e9
-        usable = h is not None and t - h_stamp <= timeout_ns and t * 1e-9 <= h.times[-1] + 1e-12
-        if usable and t * 1e-9 >= h.times[0] - 1e-12:
+        ts = self.seconds(t)
+        usable = h is not None and t - h_stamp <= timeout_ns and ts <= h.times[-1] + 1e-12
+        if usable and ts >= h.times[0] - 1e-12:
             self.hold = None
-            cmd = slow_tick(t * 1e-9, x, h, self.gains, self.mapping,
+            cmd = slow_tick(ts, x, h, self.gains, self.mapping,
                             self.wind_at(None if realtime else t), self.steady_wind,
                             self.integral, self.period * 1e-9)
             self.integral = cmd.integral
@@ -63,11 +64,14 @@ class SlowNode(ControllerNode):
                                self.gains, self.mapping, self.wind_at(None if realtime else t),
                                self.steady_wind, self.integral)  # the integral held
             age = math.inf if h is None else (t - h_stamp) * 1e-9
-            level, text = convert.ERROR, f'path stale ({age:.3g} s): holding position'
+            level, text = convert.ERROR, 'path stale: holding position'
         self.pub.publish(convert.joint_state(t, topics.ATTITUDE_CMD_NAMES,
                                             (*cmd.attitude, cmd.collective),
                                             (*cmd.attitude_rate, 0.0), (*cmd.attitude_accel, 0.0)))
-        self.report(t, level, text, {'U_mps2': [round(u, 4) for u in cmd.U]})
+        values = {'U_mps2': [round(u, 4) for u in cmd.U]}
+        if level == convert.ERROR:
+            values['age_s'] = f'{age:.3g}'
+        self.report(t, level, text, values)
 
 
 def main(args=None):

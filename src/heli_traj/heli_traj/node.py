@@ -2,11 +2,14 @@
 
 Lockstep: one horizon per trajectory tick of sim time (from /clock, catching up on
 every tick up to the clock, since /clock may be coalesced); the path starts at sim time
-0. Real time: a wall timer, and the path starts at the node's first tick.
+0. Real time: a wall timer; the path starts at the plant's start (/heli/start, latched:
+a trajectory node started, or restarted, at any time takes it) and nothing is published
+before the start time is known (WARN on /diagnostics).
 """
 from __future__ import annotations
 
 from rosgraph_msgs.msg import Clock as ClockMsg
+from std_msgs.msg import Header
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from heli_common.scenario import load_scenario, scenario_path
@@ -31,14 +34,13 @@ class TrajNode(LoopNode):
         if self.lockstep:
             self.create_subscription(ClockMsg, '/clock', self.on_clock, topics.CLOCK_QOS)
         else:
+            self.create_subscription(Header, topics.START_TOPIC, self.on_start, topics.START_QOS)
             self.create_timer(self.period * 1e-9, self.on_timer)
-            self.on_timer()  # the first horizon at once: the slow loop waits for it
 
     def publish_at(self, t_ns: int) -> None:
         """Publish the horizon stamped t_ns; the path's own time is t_ns minus the origin
-        (sim time 0 in lockstep, the first tick in real time)."""
-        if self.origin_ns is None:
-            self.origin_ns = t_ns
+        (sim time 0 in lockstep, the plant's start in real time: before it, the path's
+        own extension, constant velocity)."""
         h = make_horizon(self.path, (t_ns - self.origin_ns) * 1e-9, self.n, self.step_ns * 1e-9)
         self.pub.publish(convert.horizon_to_msg(t_ns, self.step_ns, h.p, h.v, h.a, h.psi))
         self.report(t_ns, convert.OK, f'path {self.scenario.name}: horizon published',
@@ -50,8 +52,29 @@ class TrajNode(LoopNode):
             self.publish_at(self.next_tick)
             self.next_tick += self.period
 
+    def on_start(self, msg: Header) -> None:
+        """Real time: the plant's start time; the first horizon at once (the slow loop
+        needs one for its first tick)."""
+        try:
+            (t0,) = convert.msg_to_start(msg)
+        except convert.MessageError as exc:
+            self._reject('start', str(exc), None)
+            return
+        if self.origin_ns is not None and t0 != self.origin_ns:
+            self.report(self.now_ns(), convert.ERROR, f'a second start ({t0 * 1e-9:.3f} s, '
+                        f'the path started at {self.origin_ns * 1e-9:.3f} s): a second '
+                        'plant? the path goes on from the first', every_ns=0)
+            return
+        self.origin_ns = t0
+        self.on_timer()
+
     def on_timer(self) -> None:
-        self.publish_at(self.get_clock().now().nanoseconds)
+        now = self.now_ns()
+        if self.origin_ns is None:
+            self.report(now, convert.WARN,
+                        f"waiting for the plant's start ({topics.START_TOPIC})")
+            return
+        self.publish_at(now)
 
 
 def main(args=None):
