@@ -319,6 +319,13 @@ def recursive_alias(c):
                        '    accel_feedforward: false\n    loop: &a\n      again: *a\n')
 
 
+def deeply_nested(c):
+    """A preset holding 3000 nested lists (6 kB): PyYAML's parser recurses that deep."""
+    return c.text_edit(PAPER, '    accel_feedforward: false\n',
+                       '    accel_feedforward: false\n    deep: ' + '[' * 3000 + ']' * 3000
+                       + '\n')
+
+
 def fifo(c, name):
     p = c.path(name)
     os.mkfifo(p)
@@ -496,6 +503,8 @@ CASES = [
       f'{T}/default.yaml', 'heli_fast_ctrl'),
     C('preset_recursive_alias', lambda c: ['sim', 'hover', '--preset', recursive_alias(c)], 2,
       f'{T}/paper.yaml'),
+    C('preset_nested_3000_deep', lambda c: ['sim', 'hover', '--preset', deeply_nested(c)], 2,
+      f'{T}/paper.yaml', 'nested too deeply'),
     C('preset_alias_bomb', lambda c: ['sim', 'hover', '--preset', alias_bomb(c)], 2,
       f'{T}/paper.yaml', kind=PROC),
     C('preset_not_utf8', lambda c: ['sim', 'hover', '--preset', c.write(
@@ -732,6 +741,9 @@ CASES = [
     C('report_custom_data_settle_garbage', lambda c: ['report', c.bag_meta_edit(
         lambda m: m['custom_data'].update(settle_time_s='soon'))], 2, f'{T}/run/bag',
       'settle_time_s'),
+    C('report_custom_data_mte_a_list', lambda c: ['report', c.bag_meta_edit(
+        lambda m: m['custom_data'].update(mte=['slalom']))], 2, f'{T}/run/bag',
+      'custom_data.mte'),
     C('replay_missing_path', lambda c: ['replay-controllers', f'{c.tmp}/nobag'], 2,
       f'{T}/nobag'),
     C('replay_empty_dir', lambda c: ['replay-controllers', c.empty_dir()], 2, f'{T}/empty'),

@@ -17,7 +17,7 @@ from heli_analysis.sim import simulate  # noqa: E402
 from heli_bringup.bag import BagError, BagWriter, message_definition  # noqa: E402
 from heli_bringup.graph import run_graph  # noqa: E402
 
-DOMAIN, DOMAIN_PLAY, DOMAIN_RECORD, DOMAIN_QOS, DOMAIN_AIR = (fresh_domain() for _ in range(5))
+DOMAIN, DOMAIN_PLAY, DOMAIN_QOS, DOMAIN_AIR = (fresh_domain() for _ in range(4))
 MS = 1_000_000
 INFINITE = {'sec': 9223372036, 'nsec': 854775807}  # RMW_DURATION_INFINITE
 
@@ -331,13 +331,16 @@ def test_hard_killed_recording_is_recovered_up_to_the_last_chunk(recorded, tmp_p
         recover(tmp_path / 'out', tmp_path / 'again')
 
 
-def test_sigint_during_a_recorded_flight_leaves_a_complete_bag(tmp_path):
+@pytest.mark.parametrize('signame, code', [('SIGINT', 130), ('SIGTERM', 143)])
+def test_a_signal_during_a_recorded_flight_leaves_a_complete_bag(tmp_path, signame, code):
+    """SIGINT or SIGTERM: the flight stops, the bag is finished, the exit status is the
+    shell's 128 + the signal."""
     import signal
     import subprocess
     import sys
     from pathlib import Path
     heli = Path(sys.executable).parent / 'heli'
-    env = dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN_RECORD))
+    env = dict(os.environ, ROS_DOMAIN_ID=str(fresh_domain()))
     p = subprocess.Popen([str(heli), 'fly', 'slalom', '--out', str(tmp_path / 'run')], env=env,
                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     bag = tmp_path / 'run' / 'bag'
@@ -345,9 +348,10 @@ def test_sigint_during_a_recorded_flight_leaves_a_complete_bag(tmp_path):
     while not (bag / 'bag_0.mcap').exists() or (bag / 'bag_0.mcap').stat().st_size < 300_000:
         time.sleep(0.1)
         assert time.monotonic() - t0 < 60 and p.poll() is None
-    p.send_signal(signal.SIGINT)
+    p.send_signal(getattr(signal, signame))
     out, _ = p.communicate(timeout=30)
-    assert p.returncode == 130, out
+    assert p.returncode == code, out
+    assert f'interrupted by {signame}' in out.splitlines()[-1] and 'Traceback' not in out
     meta = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
         n = sum(1 for c, t, raw in r.messages() if r.deserialize(raw, c.msgtype) is not None)

@@ -209,3 +209,107 @@ def test_stamp_window(nodes):
     plant.t = 2 * s  # the plant's time went back (restarted): the history is forgotten
     assert control(2 * s)
     plant.t = t_plant
+
+
+# -- on a running graph ------------------------------------------------------------------
+RUNNING = 1000  # malformed messages per topic sent into the running graph
+
+
+@st.composite
+def starts(draw):
+    from std_msgs.msg import Header
+    m = Header()
+    m.stamp.sec, m.stamp.nanosec = draw(stamps)
+    m.frame_id = draw(frames)
+    return m
+
+
+def _malformed(strategy, reader, n):
+    """n messages of the strategy that the reader refuses (drawn by hypothesis)."""
+    got = []
+
+    @settings(max_examples=3 * n // 2, deadline=None, derandomize=True,
+              suppress_health_check=list(HealthCheck))
+    @given(strategy())
+    def draw(msg):
+        if len(got) < n:
+            try:
+                reader(msg)
+            except Exception:  # noqa: BLE001 (what the node's receive() refuses)
+                got.append(msg)
+    draw()
+    assert len(got) == n, f'only {len(got)} malformed messages drawn'
+    return got
+
+
+def test_fuzzing_a_running_graph_kills_no_node_and_counts_every_rejection(cdir):
+    """The four nodes flying in real time in one executor; a fuzzer node sends RUNNING
+    malformed messages (hypothesis) on each of the six subscribed topics while they fly.
+    No callback raises (the executor would re-raise it here), every node keeps running
+    (the plant flies to its end), and each subscriber counts each message it refused (of
+    /heli/start, latched with depth 1, a reader that is busy keeps only the latest of
+    those that came meanwhile: fewer are delivered than sent)."""
+    from std_msgs.msg import Header
+
+    from heli_traj.node import TrajNode
+    streams = {  # topic: (type, messages, [(node, what it calls the input)])
+        topics.STATE_TOPIC: (Odometry, _malformed(odometries, convert.msg_to_state, RUNNING),
+                             [('slow', 'state'), ('fast', 'state')]),
+        topics.PATH_TOPIC: (MultiDOFJointTrajectory, _malformed(
+            paths, convert.msg_to_horizon_arrays, RUNNING), [('slow', 'path')]),
+        topics.ATTITUDE_CMD_TOPIC: (JointState, _malformed(
+            lambda: joint_states(topics.ATTITUDE_CMD_NAMES),
+            lambda m: convert.named_fields(m, topics.ATTITUDE_CMD_NAMES), RUNNING),
+            [('fast', 'attitude command')]),
+        topics.CONTROLS_TOPIC: (JointState, _malformed(
+            lambda: joint_states(topics.CONTROLS_NAMES), convert.msg_to_controls, RUNNING),
+            [('plant', 'controls')]),
+        topics.AIR_DATA_TOPIC: (Vector3Stamped, _malformed(
+            air_data, convert.msg_to_air_data, RUNNING),
+            [('slow', 'air data'), ('fast', 'air data')]),
+        topics.START_TOPIC: (Header, _malformed(starts, convert.msg_to_start, RUNNING),
+                             [('traj', 'start')]),
+    }
+    from rclpy.executors import SingleThreadedExecutor
+    ctx = node_context(cdir, fresh_domain(), 'lockstep:=false', 'heli_plant:duration_s:=15.0',
+                       'heli_plant:start_delay_s:=0.2')
+    graph = {'traj': TrajNode(context=ctx), 'slow': SlowNode(context=ctx),
+             'fast': FastNode(context=ctx), 'plant': PlantNode(context=ctx)}
+    fuzzer = rclpy.create_node('fuzzer', context=ctx)
+    ex = SingleThreadedExecutor(context=ctx)
+    try:
+        for n in (*graph.values(), fuzzer):
+            ex.add_node(n)
+        pubs = {t: fuzzer.create_publisher(typ, t, topics.START_QOS if t == topics.START_TOPIC
+                                           else topics.LOCKSTEP_QOS)
+                for t, (typ, _, _) in streams.items()}
+        sent = {t: 0 for t in streams}
+
+        def send():  # one message per topic every 10 ms: 10 s of fuzzing
+            if not graph['plant'].started:
+                return
+            for t, (_, msgs, _) in streams.items():
+                if sent[t] < len(msgs):
+                    pubs[t].publish(msgs[sent[t]])
+                    sent[t] += 1
+        fuzzer.create_timer(0.01, send)
+        import time
+        t_end = time.monotonic() + 60.0
+        while not graph['plant'].finished and time.monotonic() < t_end:
+            ex.spin_once(timeout_sec=0.01)
+        for _ in range(100):  # the last messages delivered
+            ex.spin_once(timeout_sec=0.01)
+        assert graph['plant'].finished and graph['plant'].failed is None
+        assert all(n == RUNNING for n in sent.values()), sent
+        for t, (_, _, subscribers) in streams.items():
+            for who, what in subscribers:
+                n = graph[who].rejected.get(what, 0)
+                if t == topics.START_TOPIC:  # kept depth 1 (START_QOS): some coalesced
+                    assert RUNNING // 2 < n <= RUNNING, (t, who, n)
+                else:
+                    assert n == RUNNING, (t, who, what, n)
+    finally:
+        ex.shutdown()
+        for n in (*graph.values(), fuzzer):
+            n.destroy_node()
+        rclpy.try_shutdown(context=ctx)

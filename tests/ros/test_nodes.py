@@ -741,3 +741,31 @@ def test_real_time_controller_reports_a_stale_state_and_a_second_plant(ros, sett
     rogue.create_timer(0.01, lambda: pub.publish(now_msg()))      # the node's timer watches
     got = _diag_until(probe, '2 publishers on /heli/state')
     assert got[0].level == convert.ERROR
+
+
+def test_real_time_losses_are_counted_per_input_and_reported(ros, settings_for):
+    """Real time: 30 % of the controls lost (every 3rd, 6th and 9th of ten): the plant
+    counts what came and what did not, reports a WARN with the largest gap, and every
+    status after carries the totals."""
+    ctx, ex, nodes = ros('lockstep:=false')
+    plant = _add(ex, nodes, PlantNode(context=ctx))
+    probe = Probe(ctx, ex, nodes)
+    probe.listen(topics.DIAGNOSTICS_TOPIC, DiagnosticArray, key=lambda m: len(probe.got[
+        topics.DIAGNOSTICS_TOPIC]))
+    _, _, u0 = _trim_x(settings_for)
+    base = plant.now_ns()
+    for k in range(100):
+        if k % 10 not in (3, 6, 9):
+            plant.on_controls(convert.controls_to_msg(base + k * 10 * MS, u0))
+    link = plant.links['controls']
+    assert link['received'] == 70 and link['lost'] == 29  # the last one lost: not yet seen
+    assert link['max_gap_ns'] == 20 * MS
+    got = _diag_until(probe, 'messages lost since the last report')
+    assert got[0].level == convert.WARN and 'controls: ' in got[0].message
+    assert 'largest gap 20 ms, expected every 10 ms' in got[0].message
+
+    def totals():
+        return [{v.key: v.value for v in d.values} for d in probe.diag_messages()
+                if any(v.key == 'controls_received' and v.value == '70' for v in d.values)]
+    probe.spin_until(totals)  # the plant's next status (waiting for the graph, once a second)
+    assert totals()[0]['controls_lost'] == '29'

@@ -106,7 +106,7 @@ def attitude_in_effect(t_ns: np.ndarray, fast_ns, cmd_t_ns: np.ndarray, att: np.
     else:
         ticks = np.asarray(fast_ns, dtype=np.int64)
         j = np.searchsorted(ticks, t_ns, side='right') - 1
-        t_fast = np.where(j >= 0, ticks[np.maximum(j, 0)], t_ns)
+        t_fast = np.where(j >= 0, ticks[np.maximum(j, 0)], t_ns) if len(ticks) else t_ns
         k = np.maximum(np.searchsorted(cmd_t_ns, t_fast, side='right') - 1, 0)
         t_fast = np.maximum(t_fast, cmd_t_ns[k])  # before the first command: its own
     dt = (t_fast - cmd_t_ns[k]) * 1e-9

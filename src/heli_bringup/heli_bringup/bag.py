@@ -23,6 +23,7 @@ from __future__ import annotations
 import json
 import os
 import sys
+import time
 from pathlib import Path
 
 import yaml
@@ -35,6 +36,16 @@ SEPARATOR = '=' * 80
 
 class BagError(RuntimeError):
     """A bag cannot be written or read as asked."""
+
+
+class BagWriteError(BagError):
+    """Writing a bag failed on the way (a full disk, a file-size limit, an I/O error): the
+    recording stops; what was written is in completed chunks (``heli bag recover``)."""
+
+
+#: A recording's chunk is finished and written out at least this often, of the messages'
+#: time and of wall time [s]: a hard kill loses at most about that much of the flight.
+FLUSH_PERIOD_S = 1.0
 
 
 def _share_dirs() -> list[Path]:
@@ -137,17 +148,28 @@ def qos_yaml(profiles: list[dict]) -> str:
 class BagWriter:
     """Stream messages into a new bag directory; ``close()`` finishes it.
 
-    Chunks of ``chunk_size`` bytes go to disk as they fill (memory stays bounded)."""
+    Chunks of ``chunk_size`` bytes go to disk as they fill (memory stays bounded), and at
+    least every ``flush_period_s`` of message time or of wall time (FLUSH_PERIOD_S: what
+    a hard kill can lose). A write that fails (a full disk, ...) is a BagWriteError; the
+    writer is then ``failed`` and ``close()`` keeps what it can without raising again."""
 
-    def __init__(self, bag_dir: str | os.PathLike, chunk_size: int = 1 << 20):
+    def __init__(self, bag_dir: str | os.PathLike, chunk_size: int = 1 << 20,
+                 flush_period_s: float = FLUSH_PERIOD_S):
         self.dir = Path(bag_dir)
         if self.dir.exists() and any(self.dir.iterdir()):
             raise BagError(f'{self.dir}: already exists and is not empty')
-        self.dir.mkdir(parents=True, exist_ok=True)
+        self.failed: str | None = None
         self.file_name = f'{self.dir.name}_0.mcap'
-        self._f = open(self.dir / self.file_name, 'wb')
-        self._w = Writer(self._f, chunk_size=chunk_size, compression=CompressionType.ZSTD)
-        self._w.start(profile='ros2', library='heli-fc rosbag2-compatible writer')
+        try:
+            self.dir.mkdir(parents=True, exist_ok=True)
+            self._f = open(self.dir / self.file_name, 'wb')
+            self._w = Writer(self._f, chunk_size=chunk_size, compression=CompressionType.ZSTD)
+            self._w.start(profile='ros2', library='heli-fc rosbag2-compatible writer')
+        except OSError as exc:
+            raise BagError(f'{self.dir}: cannot create the bag: {exc.strerror or exc}') from None
+        self._flush_ns = int(flush_period_s * 1e9)
+        self._chunk_t0 = None  # the first message time of the chunk being filled [ns]
+        self._wall_flushed = time.monotonic()
         self._schemas: dict[str, int] = {}
         self.topics: dict[str, dict] = {}
         self.t_min = None
@@ -189,11 +211,40 @@ class BagWriter:
         self.topics[topic] = {'id': cid, 'type': schema.name, 'qos': qos,
                               'hash': channel_metadata.get('topic_type_hash', ''), 'count': 0}
 
+    def _guard(self, what: str):
+        """Context: an OSError while writing marks the writer failed, as a BagWriteError."""
+        writer = self
+
+        class _G:
+            def __enter__(self):
+                if writer.failed:
+                    raise BagWriteError(writer.failed)
+                return self
+
+            def __exit__(self, typ, exc, tb):
+                if typ is not None and issubclass(typ, OSError):
+                    n = sum(c['count'] for c in writer.topics.values())
+                    writer.failed = (f'{writer.dir}: cannot write ({what}): '
+                                     f'{exc.strerror or exc}, after {n} messages; what was '
+                                     'written is in its completed chunks: heli bag recover '
+                                     f'{writer.dir} NEW_BAG restores it')
+                    raise BagWriteError(writer.failed) from None
+                return False
+        return _G()
+
     def write(self, topic: str, t_ns: int, data: bytes) -> None:
         """One serialized (CDR) message at time t_ns [ns]."""
         ch = self.topics[topic]
-        self._w.add_message(channel_id=ch['id'], log_time=int(t_ns), publish_time=int(t_ns),
-                            data=data, sequence=ch['count'])
+        with self._guard('a message'):
+            self._w.add_message(channel_id=ch['id'], log_time=int(t_ns), publish_time=int(t_ns),
+                                data=data, sequence=ch['count'])
+            if self._chunk_t0 is None:
+                self._chunk_t0 = t_ns
+            now = time.monotonic()
+            if (abs(t_ns - self._chunk_t0) >= self._flush_ns
+                    or now - self._wall_flushed >= self._flush_ns * 1e-9):
+                self._w.flush()  # the chunk out: a hard kill loses at most this much
+                self._chunk_t0, self._wall_flushed = None, now
         ch['count'] += 1
         self.t_min = t_ns if self.t_min is None else min(self.t_min, t_ns)
         self.t_max = t_ns if self.t_max is None else max(self.t_max, t_ns)
@@ -220,25 +271,37 @@ class BagWriter:
             'custom_data': dict(self.custom_data), 'ros_distro': 'jazzy'}
 
     def close(self) -> None:
+        """Finish the MCAP file (summary, footer) and write metadata.yaml. A writer that
+        failed before keeps what it has (no second error: the first one said it); a
+        failure here is a BagWriteError."""
         if self.closed:
             return
         self.closed = True
         meta = self.metadata()
-        # rosbag2_storage_mcap (update_metadata): YAML::Dump of the bare BagMetadata node;
-        # rosbag2_storage (MetadataIo::write_metadata): metadata.yaml wraps it
-        self._w.add_metadata('rosbag2', {
-            'serialized_metadata': yaml.safe_dump(meta, sort_keys=False).rstrip('\n')})
-        self._w.finish()
-        self._f.close()
-        (self.dir / 'metadata.yaml').write_text(
-            yaml.safe_dump({'rosbag2_bagfile_information': meta}, sort_keys=False))
+        failed = self.failed
+        try:
+            with self._guard('the summary and metadata.yaml'):
+                # rosbag2_storage_mcap (update_metadata): YAML::Dump of the bare BagMetadata
+                # node; rosbag2_storage (MetadataIo::write_metadata): metadata.yaml wraps it
+                self._w.add_metadata('rosbag2', {
+                    'serialized_metadata': yaml.safe_dump(meta, sort_keys=False).rstrip('\n')})
+                self._w.finish()
+                self._f.close()
+                (self.dir / 'metadata.yaml').write_text(
+                    yaml.safe_dump({'rosbag2_bagfile_information': meta}, sort_keys=False))
+        except BagWriteError:
+            try:
+                self._f.close()
+            except OSError:
+                pass
+            if failed is None:
+                raise
 
 
 def recover(src: str | os.PathLike, dst: str | os.PathLike) -> dict:
     """Rebuild a bag from the MCAP file of a recording that was killed hard: every
     message in the completed chunks (a killed writer leaves no summary, no footer and no
     metadata.yaml) is copied into a new, complete bag at dst. Returns counts per topic."""
-    import io
     import struct
 
     from mcap.exceptions import McapError
@@ -250,50 +313,54 @@ def recover(src: str | os.PathLike, dst: str | os.PathLike) -> dict:
     files = sorted(src.glob('*.mcap')) if src.is_dir() else [src]
     if not files:
         raise BagError(f'{src}: no .mcap file to recover')
-    records = []
-    for f in files:  # read and check everything before the new bag is made
+    def records(f):
+        """The records of one file up to its cut (mcap's EndOfFile is an McapError)."""
         try:
-            data = f.read_bytes()
+            stream = open(f, 'rb')
         except OSError as exc:
             raise BagError(f'{f}: cannot be read: {exc.strerror or exc}') from None
-        got = []
-        try:
-            for rec in StreamReader(io.BytesIO(data), skip_magic=False).records:
-                got.append(rec)
-        except (McapError, EOFError, ValueError, KeyError, struct.error):
-            pass  # the cut (mcap's EndOfFile is an McapError): what came before is kept
-        header = next((r for r in got if isinstance(r, Header)), None)
-        if header is None:
-            raise BagError(f'{f}: not an MCAP file (no header record)')
-        if header.profile != 'ros2':
-            raise BagError(f'{f}: not a ROS 2 bag (MCAP profile {header.profile!r}, not '
-                           "'ros2')")
-        for r in got:
-            if isinstance(r, Channel) and r.message_encoding != 'cdr':
+        with stream:
+            try:
+                yield from StreamReader(stream, skip_magic=False).records
+            except (McapError, EOFError, ValueError, KeyError, struct.error):
+                return
+
+    for f in files:  # a first pass checks every file before the new bag is made
+        header = None
+        for r in records(f):
+            if header is None:
+                if not isinstance(r, Header):
+                    break
+                header = r
+                if header.profile != 'ros2':
+                    raise BagError(f'{f}: not a ROS 2 bag (MCAP profile {header.profile!r}, '
+                                   "not 'ros2')")
+            elif isinstance(r, Channel) and r.message_encoding != 'cdr':
                 raise BagError(f'{f}: topic {r.topic}: message encoding '
                                f'{r.message_encoding!r}, not a ROS 2 bag\'s cdr')
-            if isinstance(r, Schema) and r.encoding != 'ros2msg':
-                raise BagError(f'{f}: schema {r.name}: encoding {r.encoding!r}, not '
-                               "ros2msg")
-        records += got
+            elif isinstance(r, Schema) and r.encoding != 'ros2msg':
+                raise BagError(f'{f}: schema {r.name}: encoding {r.encoding!r}, not ros2msg')
+        if header is None:
+            raise BagError(f'{f}: not an MCAP file (no header record)')
     schemas, channels, counts = {}, {}, {}
     out = BagWriter(dst)
     try:
-        for rec in records:
-            if isinstance(rec, Schema):
-                schemas[rec.id] = rec
-            elif isinstance(rec, Channel):
-                channels[rec.id] = rec
-            elif isinstance(rec, Metadata) and rec.name == 'heli_run':
-                out.custom_data.update(rec.metadata)
-            elif isinstance(rec, Message) and rec.channel_id in channels:
-                ch = channels[rec.channel_id]
-                if ch.schema_id not in schemas:
-                    continue  # its schema was cut away
-                if ch.topic not in out.topics:
-                    out.add_topic_raw(ch.topic, schemas[ch.schema_id], ch.metadata)
-                out.write(ch.topic, rec.log_time, rec.data)
-                counts[ch.topic] = counts.get(ch.topic, 0) + 1
+        for f in files:  # the second streams the messages across
+            for rec in records(f):
+                if isinstance(rec, Schema):
+                    schemas[rec.id] = rec
+                elif isinstance(rec, Channel):
+                    channels[rec.id] = rec
+                elif isinstance(rec, Metadata) and rec.name == 'heli_run':
+                    out.custom_data.update(rec.metadata)
+                elif isinstance(rec, Message) and rec.channel_id in channels:
+                    ch = channels[rec.channel_id]
+                    if ch.schema_id not in schemas:
+                        continue  # its schema was cut away
+                    if ch.topic not in out.topics:
+                        out.add_topic_raw(ch.topic, schemas[ch.schema_id], ch.metadata)
+                    out.write(ch.topic, rec.log_time, rec.data)
+                    counts[ch.topic] = counts.get(ch.topic, 0) + 1
     finally:
         out.custom_data['recovered_from'] = str(src)
         out.close()

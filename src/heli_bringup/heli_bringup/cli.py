@@ -3,7 +3,7 @@
     heli sim SCENARIO [--preset paper|default|FILE] [--vehicle FILE] [--mapping-vehicle FILE]
              [--out DIR] [--json]
     heli fly SCENARIO [same options] [--processes] [--executor events|single] [--realtime]
-    heli report RUN_DIR_OR_BAG [--json]
+    heli report RUN_DIR_OR_BAG [--out DIR] [--json]
     heli replay-controllers BAG [--preset P] [--tolerance RAD] [--json]
     heli record NEW_BAG [--duration S]
     heli bag recover DAMAGED_BAG NEW_BAG
@@ -22,20 +22,23 @@ with status 2 or 1.
 Exit status: 0 done; 1 the simulation diverged, the graph failed, or (replay-controllers)
 the commands differ; 2 a configuration error, checked before flying (a bad file or key,
 or a ``--duration`` that ends the flight before the scenario's settling time, when the
-metrics start), or a bad bag; 130 interrupted.
+metrics start), or a bad bag; 1 also a recording that failed on the way (a full
+disk: the flight stops, heli bag recover restores what was written); 130 interrupted by
+SIGINT, 143 by SIGTERM.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import math
+import signal
 import sys
 from pathlib import Path
 
 from heli_common.config import ConfigError
 from heli_plant.model import NonFiniteStateError
 
-from .bag import BagError
+from .bag import BagError, BagWriteError
 
 
 def _add_run_args(p: argparse.ArgumentParser) -> None:
@@ -79,11 +82,10 @@ def _verdict_exit(metrics: dict) -> int:
 
 def _stop_on_signals() -> None:
     """SIGINT and SIGTERM stop the graph at its next turn (bags are finished, not cut)."""
-    import signal
-
     from . import graph
 
     def on_signal(signum, frame):
+        graph.STOPPED_BY[0] = signum
         graph.STOP.set()
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
@@ -154,7 +156,8 @@ def cmd_eval(args) -> int:
 
 def cmd_report(args) -> int:
     from .report import report
-    metrics = report(args.run)
+    _check_out(args.out)
+    metrics = report(args.run, args.out)
     _print_run(f'run {args.run} (from its bag)', metrics, args.json)
     return 0
 
@@ -284,6 +287,9 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser('report',
                        help='metrics, report.md and plots of a recorded run, from its bag')
     p.add_argument('run', type=Path, help='a run directory (with bag/) or a bag directory')
+    p.add_argument('--out', type=Path, default=None,
+                   help="write report.md and the plots here (default: beside the bag); a "
+                        "read-only bag's report goes elsewhere")
     p.add_argument('--json', action='store_true')
     p.set_defaults(func=cmd_report)
     p = sub.add_parser('replay-controllers',
@@ -367,6 +373,9 @@ def main(argv: list[str] | None = None) -> int:
     except NonFiniteStateError as exc:
         print(f'heli: simulation diverged: {exc}', file=sys.stderr)
         return 1
+    except BagWriteError as exc:
+        print(f'heli: recording failed, the run stopped: {exc}', file=sys.stderr)
+        return 1
     except BagError as exc:
         print(f'heli: bag error: {exc}', file=sys.stderr)
         return 2
@@ -374,9 +383,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f'heli: the graph failed: {exc}', file=sys.stderr)
         return 1
     except KeyboardInterrupt:
-        print('heli: interrupted (any bag being recorded was closed and is readable)',
-              file=sys.stderr)
-        return 130
+        from . import graph
+        signum = graph.STOPPED_BY[0] or signal.SIGINT
+        print(f'heli: interrupted by {signal.Signals(signum).name} (any bag being recorded '
+              'was closed and is readable)', file=sys.stderr)
+        return 128 + signum  # the shell's convention: 130 for SIGINT, 143 for SIGTERM
 
 
 if __name__ == '__main__':

@@ -24,9 +24,13 @@ from heli_common.schema import AIR_DATA_MODES
 from heli_ros import convert, topics
 from heli_traj.smoother import path_of
 
+from .bag import BagWriteError
+
 #: Set by a signal handler (heli fly): the spin loops stop at the next turn, outside any
 #: callback, and the bag is closed. Raising from a handler inside rclpy's C++ is unsafe.
 STOP = threading.Event()
+#: the signal that set STOP (the exit status is 128 + it)
+STOPPED_BY = [0]
 
 NODE_EXECUTABLES = (('heli_traj', 'traj_node'), ('heli_slow_ctrl', 'slow_node'),
                     ('heli_fast_ctrl', 'fast_node'), ('heli_plant', 'plant_node'))
@@ -125,7 +129,7 @@ class _Monitor:
         self.grids = {}
         self.realtime = realtime
         self.start_ns = None  # real time: from /heli/start
-        self.last_state_ns = None
+        self.newest: dict[str, int] = {}  # real time: the newest state and actuator stamps
         self.rows = {}
         if settings is not None and realtime:  # stamps on no schedule: rows as they come
             r = settings.rates
@@ -160,6 +164,7 @@ class _Monitor:
             history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
             durability=offered.durability)
         self.subs = {}
+        self.failure = None  # a BagWriteError met in a callback
         self.wait_for = dict(wait_for or {})
         if settings is not None and not realtime:
             del self._offered[topics.START_TOPIC]  # a lockstep flight has none
@@ -180,7 +185,9 @@ class _Monitor:
     def poll(self) -> bool:
         """Register topics whose publishers are matched into the bag, and (the runner's
         monitor) subscribe to /heli/state once every other topic has its publishers.
-        Returns ``listening``."""
+        Returns ``listening``. Raises the BagWriteError of a recording that failed."""
+        if self.failure is not None:
+            raise self.failure
         if not self.listening and all(self.subs[t].get_publisher_count() >= n
                                       for t, n in self.wait_for.items()):
             for t in self.subs:
@@ -212,13 +219,15 @@ class _Monitor:
                     max(t, self.last_clock_ns)
             elif topic == topics.START_TOPIC and self.start_ns is None:
                 self.start_ns = t
-            elif topic == topics.STATE_TOPIC:
-                self.last_state_ns = t if self.last_state_ns is None else \
-                    max(t, self.last_state_ns)
-            if self.bag is not None:
-                if topic not in self.bag.topics:
-                    self._register(topic)
-                self.bag.write(topic, t, data)
+            elif topic in (topics.STATE_TOPIC, topics.ACTUATORS_TOPIC):
+                self.newest[topic] = max(t, self.newest.get(topic, t))
+            if self.bag is not None and self.failure is None:
+                try:  # (raised from a callback, rclpy would log a FATAL and a traceback)
+                    if topic not in self.bag.topics:
+                        self._register(topic)
+                    self.bag.write(topic, t, data)
+                except BagWriteError as exc:
+                    self.failure = exc  # raised by poll(), outside the executor
             if grid is not None:
                 grid.take(m)
         return cb
@@ -239,10 +248,13 @@ class _Monitor:
     def complete(self) -> bool:
         """Every sample the metrics need, and the final /clock tick, have arrived (the
         processes' topics come by different paths: the last state can arrive before the
-        last controls). Real time: the state stamped at the end has arrived."""
+        last controls). Real time: the state and the actuator sample stamped at the end
+        have arrived (the controls and commands of the last ticks do not decide the
+        metrics: the state's last step is paired with that actuator sample)."""
         if self.realtime:
-            return (self.start_ns is not None and self.last_state_ns is not None
-                    and self.last_state_ns >= self.start_ns + self.run_ns)
+            end = None if self.start_ns is None else self.start_ns + self.run_ns
+            return end is not None and all(self.newest.get(t, -1) >= end for t in (
+                topics.STATE_TOPIC, topics.ACTUATORS_TOPIC))
         return (self.last_clock_ns is not None and self.last_clock_ns >= self.end_ns
                 and all(g.full() for g in self.grids.values()))
 
@@ -373,6 +385,8 @@ def run_graph(scenario: str, preset: str = 'default', vehicle: str | None = None
         else:
             res = _run_in_process(settings, args, domain_id, executor, timeout_s, bag=bag,
                                   realtime=realtime)
+        if bag is not None and bag.failed:  # failed in the last messages
+            raise BagWriteError(bag.failed)
         if bag is not None:
             bag.custom_data['wall_time_s'] = repr(res.wall_time_s)
     finally:
@@ -439,11 +453,16 @@ def _run_in_process(settings, args, domain_id, executor_kind, timeout_s, bag=Non
         for n in nodes:
             ex.add_node(n)
         wall0 = time.perf_counter()
+        first = [None]  # the wall time of the first state (real time: after the start wait)
+
+        def done():
+            listening = monitor.poll()
+            if first[0] is None and monitor.started:
+                first[0] = time.perf_counter()
+            return listening and (plant.finished or plant.failed)
         # (one process: the monitor's subscriptions are matched at once, at the first poll)
-        _spin_until(ex, lambda: monitor.poll() and (plant.finished or plant.failed), timeout_s,
-                    'the graph',
-                    lambda: monitor.state_count)
-        wall = time.perf_counter() - wall0
+        _spin_until(ex, done, timeout_s, 'the graph', lambda: monitor.state_count)
+        wall = time.perf_counter() - (first[0] or wall0)
         if plant.failed:
             raise RuntimeError(f'the plant stopped: {plant.failed}')
         # let the monitor take the last messages
@@ -461,8 +480,9 @@ DRAIN_S = 5.0
 
 def _missing_text(monitor) -> str:
     if monitor.realtime:
-        return (f'the last state is stamped {(monitor.last_state_ns or 0) * 1e-9:.9f} s, '
-                f'the run ends at {((monitor.start_ns or 0) + monitor.run_ns) * 1e-9:.9f} s')
+        newest = monitor.newest.get(topics.STATE_TOPIC, 0)
+        return (f'the last state is stamped {newest * 1e-9:.3f} s, the run ends at '
+                f'{((monitor.start_ns or 0) + monitor.run_ns) * 1e-9:.3f} s')
     return '; '.join(f'{len(gone)} {what}' for what, gone in monitor.missing().items()) or \
         'the last /clock tick'
 
@@ -481,8 +501,10 @@ def _run_processes(settings, args, domain_id, timeout_s, log_dir: Path | None = 
     import tempfile
 
     from rclpy.executors import SingleThreadedExecutor
+
+    from heli_ros.loop_node import PARENT_ENV
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
-               PYTHONUNBUFFERED='1')
+               PYTHONUNBUFFERED='1', **{PARENT_ENV: str(os.getpid())})
     bindir = Path(sys.executable).parent
     log_dir = Path(tempfile.mkdtemp(prefix='heli-graph-')) if log_dir is None else log_dir
     log_dir.mkdir(parents=True, exist_ok=True)

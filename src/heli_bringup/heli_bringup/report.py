@@ -112,25 +112,23 @@ def read_run(path: Path) -> RecordedRun:
             if not need <= present:
                 raise BagError(f'{bag}: not a heli-fc run: missing topics '
                                f'{sorted(need - present)}')
-            conns = [c for c in r.connections
-                     if c.topic in need | {topics.CONTROLS_TOPIC, topics.START_TOPIC}]
+            conns = [c for c in r.connections if c.topic in need | {topics.CONTROLS_TOPIC}]
             counts = {c.topic: c.msgcount for c in r.connections}
-            start_ns = None
-            path_msgs = []
+            start_ns = None  # real time: the run's time 0, first (one message)
+            start = [c for c in r.connections if c.topic == topics.START_TOPIC]
+            if start:
+                for c, _, raw in r.messages(connections=start):
+                    start_ns = convert.msg_to_start(r.deserialize(raw, c.msgtype))[0]
+                    break
             rows = {k.topic: rd.Rows(k, counts.get(k.topic, 0)) for k in rd.KINDS}
             for c, _, raw in r.messages(connections=conns):
                 m = r.deserialize(raw, c.msgtype)
                 if c.topic in rows:
                     rows[c.topic].take(m)
-                elif c.topic == topics.START_TOPIC:
-                    start_ns = convert.msg_to_start(m)[0] if start_ns is None else start_ns
-                else:
-                    path_msgs.append(m)
-            # the horizons' times from the run's start (real time: wall-clock stamps as
-            # doubles would lose the precision of the interpolation)
-            for m in path_msgs:
-                t0, times, p, v, a, psi = convert.msg_to_horizon_arrays(m, start_ns or 0)
-                horizons[t0] = Horizon(times, p, v, a, psi)
+                else:  # the horizons' times from the run's start (real time: wall-clock
+                    # stamps as doubles would lose the interpolation's precision)
+                    t0, times, p, v, a, psi = convert.msg_to_horizon_arrays(m, start_ns or 0)
+                    horizons[t0] = Horizon(times, p, v, a, psi)
             states, cmds = rows[topics.STATE_TOPIC], rows[topics.ATTITUDE_CMD_TOPIC]
             acts, ctl = rows[topics.ACTUATORS_TOPIC], rows[topics.CONTROLS_TOPIC]
     except BagError:
@@ -176,6 +174,9 @@ def _real_time_run(bag, rows, start_ns, horizons, custom, counts) -> RecordedRun
         run = rd.assemble_real_time(rows, start_ns)
     except ValueError as exc:
         raise BagError(f'{bag}: {exc}') from None
+    if not len(run.t_ns):
+        raise BagError(f'{bag}: no state with its step\'s actuator sample after the start: '
+                       'no run to measure')
     custom = dict(custom, state_gaps=str(run.gaps), max_state_gap_s=repr(run.max_gap_ns * 1e-9))
     return RecordedRun((run.t_ns - start_ns) * 1e-9, run.dt_ns * 1e-9, run.x, run.att,
                        run.u_act, run.saturated, horizons, custom, counts, start_ns)
@@ -203,18 +204,30 @@ class _RecordedPath:
 
 
 def report(path: Path, out_dir: Path | None = None) -> dict:
-    """Write report.md and the plots for a run; returns its metrics."""
-    from heli_analysis import plots
+    """Write report.md and the plots for a run (into out_dir, default beside the bag);
+    returns its metrics. A directory that cannot be written is one BagError."""
     run = read_run(path)
     bag = find_bag(path)
     out = Path(out_dir) if out_dir is not None else bag.parent
+    try:
+        return _report(run, bag, out)
+    except OSError as exc:
+        raise BagError(f'{out}: cannot write the report: {exc.strerror or exc}'
+                       + ('' if out_dir is not None else ' (give --out DIR)')) from None
+
+
+def _report(run: RecordedRun, bag: Path, out: Path) -> dict:
+    from heli_analysis import plots
     out.mkdir(parents=True, exist_ok=True)
     settle = _custom_number(bag, run.custom, 'settle_time_s', 0.0)
-    sim_time = float(run.t[-1]) + run.dt_s if len(run.t) else 0.0  # as the simulator counts
+    if run.start_ns:  # real time: from the start to the end of the last step, in ns
+        sim_time = (int(round(run.t[-1] * 1e9)) + int(round(run.dt_s * 1e9))) * 1e-9
+    else:
+        sim_time = len(run.t) * run.dt_s  # as the batch simulator counts it
     wall = _custom_number(bag, run.custom, 'wall_time_s', math.nan)
     rp = _RecordedPath(run.horizons, run.start_ns)
     mte = run.custom.get('mte') or None
-    if mte is not None and mte not in MTE_STANDARDS:
+    if mte is not None and (not isinstance(mte, str) or mte not in MTE_STANDARDS):
         raise BagError(f'{bag}/metadata.yaml: custom_data.mte: unknown task element {mte!r} '
                        f'(known: {", ".join(MTE_STANDARDS)})')
     if run.t[-1] < settle:

@@ -162,14 +162,16 @@ class Rows:
 class RealTimeRun:
     """A real-time run's samples from its start (the live monitor and the bag reader).
 
-    t_ns (n,) the states' stamps [ns] (node time; the run's time is t_ns - start_ns), each
-    with its step's actuator sample (stamped t + dt: the positions at its end, whether the
-    command was clipped in it); x (n, 12); att (n, 3) the commanded attitude in effect
-    [rad] (metrics.attitude_in_effect on the recorded control stamps); u_act (n, 4) [rad];
+    t_ns (n,) the states' stamps [ns] (node time; the run's time is t_ns - start_ns),
+    each with its step's actuator sample (stamped at the next state: the positions at the
+    step's end, whether the command was clipped in it; t + dt but after a skip-ahead);
+    x (n, 12); att (n, 3) the commanded attitude in effect [rad]
+    (metrics.attitude_in_effect on the recorded control stamps); u_act (n, 4) [rad];
     saturated (n, 4) bool; x_final (12,) at t_final_ns; dt_ns the plant period;
     ``gaps``: intervals between consecutive states longer than dt (a plant that fell
-    behind and skipped ahead, lost messages), ``max_gap_ns``; ``unpaired``: states whose
-    step's actuator sample is missing (dropped from the arrays)."""
+    behind and skipped ahead, lost messages), ``max_gap_ns`` the longest of them (0:
+    none); ``unpaired``: states whose step's actuator sample is missing (dropped from the
+    arrays)."""
 
     start_ns: int
     t_ns: np.ndarray
@@ -204,13 +206,14 @@ def assemble_real_time(rows: dict, start_ns: int, end_ns: int | None = None,
     if not len(c_t):
         raise ValueError('no attitude command: the slow loop never ticked')
     ctl_t = rows[topics.CONTROLS_TOPIC].sorted()[0]
-    ts = s_t[:-1]
-    i = np.minimum(np.searchsorted(a_t, ts + dt), max(len(a_t) - 1, 0))
-    paired = (a_t[i] == ts + dt) if len(a_t) else np.zeros(len(ts), dtype=bool)
+    ts, nxt = s_t[:-1], s_t[1:]  # the step after a state ends at the next one (after a
+    i = np.minimum(np.searchsorted(a_t, nxt), max(len(a_t) - 1, 0))  # skip: not t + dt)
+    paired = (a_t[i] == nxt) if len(a_t) else np.zeros(len(ts), dtype=bool)
     ts, xs, i = ts[paired], s_x[:-1][paired], i[paired]
     att = attitude_in_effect(ts, ctl_t, c_t, c[:, ATTITUDE], c[:, ATTITUDE_RATE],
                              c[:, ATTITUDE_ACCEL]) if len(ts) else np.zeros((0, 3))
     return RealTimeRun(int(start_ns), ts, xs, att, a[i][:, ACTUATOR_POSITION] if len(ts) else
                        np.zeros((0, 4)), a[i][:, SATURATED] > 0.5 if len(ts) else
                        np.zeros((0, 4), dtype=bool), s_x[-1].copy(), int(s_t[-1]), dt,
-                       int(np.sum(step > dt)), int(step.max()), int(np.sum(~paired)))
+                       int(np.sum(step > dt)), int(step.max()) if np.any(step > dt) else 0,
+                       int(np.sum(~paired)))

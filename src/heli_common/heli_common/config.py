@@ -120,6 +120,8 @@ def load_yaml(path: str | os.PathLike) -> Any:
         raise ConfigError(f'{where}: not valid YAML: {exc.problem}') from None
     except yaml.YAMLError as exc:
         raise ConfigError(f'{path}: not valid YAML: {" ".join(str(exc).split())}') from None
+    except RecursionError:
+        raise ConfigError(f'{path}: nested too deeply to be a configuration file') from None
     except OSError as exc:  # name too long, a symlink loop, an I/O error
         raise ConfigError(f'{path}: cannot be read: {exc.strerror or exc}') from None
 

@@ -326,12 +326,19 @@ def _rule_sampled(values: dict, where: str) -> None:
         pairs += [(f'axes.kd[{i}] ({axis})', a, b) for i, (axis, a, b) in enumerate(
             zip(('roll', 'pitch', 'yaw'), values['axes.kp'], values['axes.kd']))]
     ki = values['integral.ki'] if slow else 0.0
+    in_force = form[values['gains.mode']]
+    if not slow and values['axes.enabled']:
+        in_force = 'axes.kd'
     for key, a, b in pairs:
         r = sampled_radius(a, b, ki, period)
         if not r < 1.0:
+            stored = '' if key.startswith(in_force) else (
+                ' (a stored form, not the one in force: a change of gains.mode or '
+                'axes.enabled would take it)')
             raise ConfigError(f'{where}: {key}: the loop kp {a:g}, kd {b:g}'
                               f'{f", ki {ki:g}" if ki else ""} is unstable sampled at '
-                              f'{1.0 / period:g} Hz (discrete pole radius {r:.3g} >= 1)')
+                              f'{1.0 / period:g} Hz (discrete pole radius {r:.3g} >= 1)'
+                              + stored)
 
 
 RULES: dict[str, tuple[Callable[[dict, str], None], ...]] = {

@@ -46,13 +46,13 @@ class FastNode(ControllerNode):
             self.hold = None
             pos, vel, acc = c
             u = fast_tick(self.seconds(t), x, self.seconds(c_stamp), pos[0:3], pos[3], self.gains,
-                          self.mapping, vel[0:3], acc[0:3], self.wind_at(None if realtime else t))
+                          self.mapping, vel[0:3], acc[0:3], self.wind_at(t, realtime))
             level, text = convert.OK, 'tracking the attitude command'
         else:
             if self.hold is None:
                 self.hold = (float(x[PSI]), c[0][3] if c is not None else 0.0)
             u = fast_control(x, (0.0, 0.0, self.hold[0]), self.hold[1], self.gains, self.mapping,
-                             wind=self.wind_at(None if realtime else t))
+                             wind=self.wind_at(t, realtime))
             age = math.inf if c is None else (t - c_stamp) * 1e-9
             level, text = convert.ERROR, 'attitude command stale: holding level attitude'
         self.pub.publish(convert.controls_to_msg(t, u))

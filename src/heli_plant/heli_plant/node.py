@@ -50,6 +50,8 @@ class PlantNode(LoopNode):
         self.atmosphere = Atmosphere(self.scenario.wind, self.dt_ns * 1e-9)
         self.air_wind = tuple(self.scenario.wind.steady_N)  # measured at t: the last step's
         self.fast_ns = self.period_ns('rates.fast_hz')
+        if not self.lockstep:  # the controls' loss count (lockstep waits for every one)
+            self.expected_period_ns['controls'] = self.fast_ns
         dur = self.params['duration_s'] or self.scenario.duration_s
         self.t_end = (round(dur * 1e9) // self.dt_ns) * self.dt_ns
         self.t = 0
@@ -210,6 +212,8 @@ class PlantNode(LoopNode):
         """Real time: wait for the graph and start (see the module docstring); then
         integrate up to the wall clock (the samples are stamped with it), at most
         MAX_CATCH_UP steps per call; further behind, skip ahead and say so."""
+        if self.finished or self.failed:
+            return
         now = (self.get_clock().now().nanoseconds // self.dt_ns) * self.dt_ns
         if not self.started:
             if self.start_ns is None:

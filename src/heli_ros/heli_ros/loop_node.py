@@ -5,8 +5,10 @@ Lockstep (``lockstep: true``): a node's tick t is computed only from inputs stam
 t, or the last upstream tick before t (``convert.last_tick``). A tick whose input has not
 arrived waits; after ``lockstep_grace_s`` of wall time without it the input is declared
 stale, the node computes with what it has (or its safe behaviour) and stops waiting for
-that input until a fresh one arrives. Real time (``lockstep: false``): wall-clock timers,
-latest values, nothing waits; inputs older than ``input_timeout_s`` are stale.
+that input until a fresh one arrives. Real time (``lockstep: false``): wall-clock timers;
+a controller ticks once per new state, at the state's stamp, on the inputs stamped at
+or before it (the newest if none is); nothing waits; inputs older than
+``input_timeout_s`` are stale. The plant starts when the graph is ready (heli_plant.node).
 """
 from __future__ import annotations
 
@@ -63,6 +65,11 @@ class LoopNode(Node):
         #: messages rejected per input (receive)
         self.rejected: dict[str, int] = {}
         self._rejection_said: dict[str, int] = {}  # when a rejection was last reported
+        #: the period each input is expected at [ns] (the loss count; real time: lockstep
+        #: waits for every sample) and the counts per input (_count_link)
+        self.expected_period_ns: dict[str, int] = {}
+        self.links: dict[str, dict] = {}
+        self._loss_said: dict[str, int] = {}
         self._single: list = []  # (subscription, topic) that must have one publisher
         self._publishers_checked = -math.inf
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
@@ -147,6 +154,46 @@ class LoopNode(Node):
                                 f'accepted {(last or 0) * 1e-9:.3f} s, node time '
                                 f'{now * 1e-9:.3f} s, +/- {window * 1e-9:g} s)', last)
         self._last_stamp[what] = t if last is None else max(t, last)
+        self._count_link(what, t, last)
+        return out
+
+    def _count_link(self, what: str, t: int, last: int | None) -> None:
+        """Per input with an expected period (``expected_period_ns``): received, lost (a
+        gap of g periods, g >= 1.75, counts round(g - 0.75) lost: timer jitter of half a
+        period is not a loss) and the largest gap; a WARN, at most once a second of wall
+        time, when some were lost since the last one. The totals ride on every status the
+        node publishes (link_values)."""
+        period = self.expected_period_ns.get(what)
+        if not period:
+            return
+        link = self.links.setdefault(what, {'received': 0, 'lost': 0, 'max_gap_ns': 0,
+                                            'window_lost': 0, 'window_gap_ns': 0})
+        link['received'] += 1
+        if last is None or t <= last:
+            return
+        gap = t - last
+        lost = int(gap / period + 0.25) - 1
+        link['max_gap_ns'] = max(link['max_gap_ns'], gap)
+        if lost > 0:
+            link['lost'] += lost
+            link['window_lost'] += lost
+            link['window_gap_ns'] = max(link['window_gap_ns'], gap)
+        wall = self.wall.now().nanoseconds
+        if link['window_lost'] and wall - self._loss_said.get(what, -math.inf) >= 1_000_000_000:
+            self._loss_said[what] = wall
+            self.report(t, convert.WARN, f'{what}: {link["window_lost"]} messages lost since '
+                        f'the last report (largest gap {link["window_gap_ns"] * 1e-6:.0f} ms, '
+                        f'expected every {period * 1e-6:.0f} ms)', every_ns=0)
+            link['window_lost'] = link['window_gap_ns'] = 0
+
+    def link_values(self) -> dict:
+        """The inputs' totals as diagnostics key-values: received, lost, largest gap [s]."""
+        out = {}
+        for what, link in self.links.items():
+            key = what.replace(' ', '_')
+            out[f'{key}_received'] = link['received']
+            out[f'{key}_lost'] = link['lost']
+            out[f'{key}_max_gap_s'] = f'{link["max_gap_ns"] * 1e-9:.3f}'
         return out
 
     def one_publisher(self, subscription, topic: str) -> None:
@@ -189,6 +236,8 @@ class LoopNode(Node):
         if level == last_level and message == last_msg and t_ns - last_t < every_ns:
             return
         self._last_diag = (level, message, t_ns)
+        if self.links:
+            values = {**(values or {}), **self.link_values()}
         self.diag_pub.publish(convert.diagnostics(t_ns, self.get_name(), level, message, values))
         if level != last_level and level == convert.ERROR:
             self.get_logger().error(message)  # (rclpy fixes one severity per call site)
@@ -196,20 +245,32 @@ class LoopNode(Node):
             self.get_logger().warning(message)
 
 
+#: Set by a runner that starts the nodes as its children (heli fly --processes) to its
+#: pid: a node whose parent is no longer that process (killed, even by SIGKILL) exits
+#: within 0.1 s instead of flying on as an orphan.
+PARENT_ENV = 'HELI_PARENT_PID'
+
+
 def spin_node(node_factory, args=None, node_name='') -> None:
     """main() of a node: rclpy init, spin, tidy up (the Jazzy demos' pattern). The node's
     parameters default to config/ (see heli_ros.params); a bad value is one line on
     stderr and exit status 2."""
+    import os
     import sys
 
     import rclpy
     from rclpy.executors import ExternalShutdownException
     rclpy.init(args=args)
     node = None
+    parent = os.environ.get(PARENT_ENV)  # started by heli fly --processes: die with it
     try:
         node = node_factory()
         while rclpy.ok() and not getattr(node, 'finished', False):
             rclpy.spin_once(node, timeout_sec=0.1)
+            if parent and os.getppid() != int(parent):
+                node.get_logger().error(f'the process that started this node ({parent}) is '
+                                        'gone: exiting')
+                break
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ConfigError as exc:
@@ -240,6 +301,10 @@ class ControllerNode(LoopNode):
         self.period = self.period_ns(rate_key)
         self.upstream_period = self.period_ns(upstream_rate_key)
         topic, typ, self.upstream_name = upstream
+        if not self.lockstep:  # lockstep waits for every sample: nothing is lost
+            plant = self.period_ns('rates.plant_hz')
+            self.expected_period_ns.update({'state': plant, 'air data': plant,
+                                            self.upstream_name: self.upstream_period})
         self.inputs = inputs.StampBuffer(keep=50)
         self.pending: dict[int, object] = {}
         #: the origin of the controllers' float times [ns]: 0 in lockstep (sim time, as
@@ -314,13 +379,16 @@ class ControllerNode(LoopNode):
         if self.lockstep:
             self.process()
 
-    def wind_at(self, t: int | None):
-        """The wind estimate [m/s; NED] for a tick at t [ns] (None: real time): the latest
-        air data stamped at or before t (in lockstep the tick waited for the one stamped
-        t, up to the grace), or, before any has arrived, the steady wind (and a WARN)."""
+    def wind_at(self, t: int, realtime: bool = False):
+        """The wind estimate [m/s; NED] for a tick at t [ns]: the latest air data stamped
+        at or before t (lockstep: the tick waited for the one stamped t, up to the grace;
+        real time: t is the state's stamp, and the newest if none is that old), or, before
+        any has arrived, the steady wind (and a WARN)."""
         if self.air is None:
             return self.steady_wind
         w = self.air.latest(t)[1]
+        if w is None and realtime:
+            w = self.air.latest()[1]
         if w is None:
             self.report(t or 0, convert.WARN, 'no air data: using the steady wind')
             return self.steady_wind

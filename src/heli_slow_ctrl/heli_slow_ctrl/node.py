@@ -49,10 +49,12 @@ class SlowNode(ControllerNode):
         timeout_ns = self.params['input_timeout_s'] * 1e9
         ts = self.seconds(t)
         usable = h is not None and t - h_stamp <= timeout_ns and ts <= h.times[-1] + 1e-12
+        if usable and realtime and h.times[0] - self.upstream_period * 1e-9 <= ts < h.times[0]:
+            ts = h.times[0]  # real time, the first horizon after the state: at its start
         if usable and ts >= h.times[0] - 1e-12:
             self.hold = None
             cmd = slow_tick(ts, x, h, self.gains, self.mapping,
-                            self.wind_at(None if realtime else t), self.steady_wind,
+                            self.wind_at(t, realtime), self.steady_wind,
                             self.integral, self.period * 1e-9)
             self.integral = cmd.integral
             level, text = (convert.WARN, 'inverse kinematics infeasible: nearest solution') \
@@ -61,7 +63,7 @@ class SlowNode(ControllerNode):
             if self.hold is None:
                 self.hold = (x[POS].copy(), float(x[PSI]))
             cmd = slow_control(x, self.hold[0], (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), self.hold[1],
-                               self.gains, self.mapping, self.wind_at(None if realtime else t),
+                               self.gains, self.mapping, self.wind_at(t, realtime),
                                self.steady_wind, self.integral)  # the integral held
             age = math.inf if h is None else (t - h_stamp) * 1e-9
             level, text = convert.ERROR, 'path stale: holding position'

@@ -31,6 +31,7 @@ class TrajNode(LoopNode):
             MultiDOFJointTrajectory, topics.PATH_TOPIC, topics.LOCKSTEP_QOS))
         self.next_tick = 0
         self.origin_ns = 0 if self.lockstep else None
+        self.conflict = None  # real time: a second start seen (the ERROR text)
         if self.lockstep:
             self.create_subscription(ClockMsg, '/clock', self.on_clock, topics.CLOCK_QOS)
         else:
@@ -43,8 +44,11 @@ class TrajNode(LoopNode):
         own extension, constant velocity)."""
         h = make_horizon(self.path, (t_ns - self.origin_ns) * 1e-9, self.n, self.step_ns * 1e-9)
         self.pub.publish(convert.horizon_to_msg(t_ns, self.step_ns, h.p, h.v, h.a, h.psi))
-        self.report(t_ns, convert.OK, f'path {self.scenario.name}: horizon published',
-                    {'stamp_s': t_ns * 1e-9})
+        if self.conflict:  # stays up: the plant and the path no longer agree
+            self.report(t_ns, convert.ERROR, self.conflict)
+        else:
+            self.report(t_ns, convert.OK, f'path {self.scenario.name}: horizon published',
+                        {'stamp_s': t_ns * 1e-9})
 
     def on_clock(self, msg: ClockMsg) -> None:
         now = convert.from_stamp(msg.clock)
@@ -61,9 +65,10 @@ class TrajNode(LoopNode):
             self._reject('start', str(exc), None)
             return
         if self.origin_ns is not None and t0 != self.origin_ns:
-            self.report(self.now_ns(), convert.ERROR, f'a second start ({t0 * 1e-9:.3f} s, '
-                        f'the path started at {self.origin_ns * 1e-9:.3f} s): a second '
-                        'plant? the path goes on from the first', every_ns=0)
+            self.conflict = (f'a second start ({t0 * 1e-9:.3f} s, the path started at '
+                             f'{self.origin_ns * 1e-9:.3f} s): a second or restarted plant? '
+                             'the path goes on from the first')
+            self.report(self.now_ns(), convert.ERROR, self.conflict, every_ns=0)
             return
         self.origin_ns = t0
         self.on_timer()
