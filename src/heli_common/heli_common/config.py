@@ -36,17 +36,29 @@ MAX_FILE_BYTES = 1 << 20
 
 
 class StrictLoader(yaml.SafeLoader):
-    """PyYAML's safe loader with two differences, so that a file means what ROS 2 reads:
-    numbers in exponent form without a dot or an exponent sign (``1e3``, ``2.5e-3`` is
-    already a float) are floats, as in YAML 1.2 and ROS's parameter parser (PyYAML's
-    YAML 1.1 makes them strings); and a key given twice in one mapping is an error (PyYAML
-    keeps the last silently)."""
+    """PyYAML's safe loader made to read a scalar as ROS 2's parameter parser
+    (rcl_yaml_param_parser) does, and strict about keys:
+
+    - booleans: ``true``/``false``, ``yes``/``no``, ``on``/``off``, ``y``/``n`` in their
+      lower, capitalised and upper forms;
+    - integers: decimal, octal with a leading ``0`` (``010`` is 8) and hex ``0x``; no
+      underscores, no ``0b``, no sexagesimal ``1:30`` (YAML 1.1's; strings for ROS);
+    - floats: with a dot and/or an exponent (``1e3`` too, a string in YAML 1.1), ``.inf``
+      and ``.nan``; no underscores;
+    - a key is a name (a string: ``y:`` and ``on:`` are keys, not booleans);
+    - a key given twice in one mapping is an error (PyYAML keeps the last silently).
+
+    tests/ros/test_yaml_as_ros_reads_it.py compares this with rclpy's own parsing."""
+
+    bool_values = dict(yaml.SafeLoader.bool_values, y=True, n=False)
 
     def construct_mapping(self, node, deep=False):
         seen = {}
         for key_node, _ in node.value:
             if key_node.tag == 'tag:yaml.org,2002:merge':  # '<<': merged, may be overridden
                 continue
+            if isinstance(key_node, yaml.ScalarNode) and key_node.tag in _SCALARS:
+                key_node.tag = 'tag:yaml.org,2002:str'  # a key is a name, as for ROS (y, on)
             key = self.construct_object(key_node, deep=deep)
             try:
                 hash(key)
@@ -60,10 +72,33 @@ class StrictLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
+_SCALARS = ('tag:yaml.org,2002:bool', 'tag:yaml.org,2002:int', 'tag:yaml.org,2002:float')
+StrictLoader.yaml_implicit_resolvers = {
+    first: [(tag, rx) for tag, rx in resolvers if tag not in _SCALARS]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+StrictLoader.add_implicit_resolver(
+    'tag:yaml.org,2002:bool',
+    re.compile(r'^(?:y|Y|yes|Yes|YES|n|N|no|No|NO|true|True|TRUE|false|False|FALSE'
+               r'|on|On|ON|off|Off|OFF)$'), list('yYnNtTfFoO'))
+StrictLoader.add_implicit_resolver(
+    'tag:yaml.org,2002:int',
+    re.compile(r'^[-+]?(?:0|[1-9][0-9]*|0[0-7]+|0[xX][0-9a-fA-F]+)$'), list('-+0123456789'))
+
+
+def _construct_int(loader, node):
+    """An integer as ROS reads it (strtol, base 0): hex 0x/0X, octal with a leading 0."""
+    text = loader.construct_scalar(node)
+    sign, digits = (-1, text[1:]) if text[0] == '-' else (1, text.lstrip('+'))
+    if digits[:2] in ('0x', '0X'):
+        return sign * int(digits[2:], 16)
+    return sign * int(digits, 8 if len(digits) > 1 and digits[0] == '0' else 10)
+
+
+StrictLoader.add_constructor('tag:yaml.org,2002:int', _construct_int)
 StrictLoader.add_implicit_resolver(
     'tag:yaml.org,2002:float',
-    re.compile(r'^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$'),
-    list('-+0123456789.'))
+    re.compile(r'^(?:[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][-+]?[0-9]+)?'
+               r'|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$'), list('-+0123456789.'))
 
 
 #: Most nodes a configuration file may expand to (aliases included): a few hundred bytes
