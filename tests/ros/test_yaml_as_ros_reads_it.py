@@ -30,7 +30,8 @@ def test_each_scalar_is_what_rclpy_reads(tmp_path):
     rclpy.init(context=ctx, args=['--ros-args', '--params-file', str(f)],
                domain_id=fresh_domain())
     try:
-        node = Node('yaml_check', context=ctx, automatically_declare_parameters_from_overrides=True)
+        node = Node('yaml_check', context=ctx,
+                    automatically_declare_parameters_from_overrides=True)
         ours = yaml.load(text, Loader=StrictLoader)['/**']['ros__parameters']
         differ = []
         for i, v in enumerate(SCALARS):
