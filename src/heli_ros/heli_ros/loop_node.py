@@ -5,10 +5,11 @@ Lockstep (``lockstep: true``): a node's tick t is computed only from inputs stam
 t, or the last upstream tick before t (``convert.last_tick``). A tick whose input has not
 arrived waits; after ``lockstep_grace_s`` of wall time without it the input is declared
 stale, the node computes with what it has (or its safe behaviour) and stops waiting for
-that input until a fresh one arrives. Real time (``lockstep: false``): wall-clock timers;
-a controller ticks once per new state, at the state's stamp, on the inputs stamped at
-or before it (the newest if none is); nothing waits; inputs older than
-``input_timeout_s`` are stale. The plant starts when the graph is ready (heli_plant.node).
+that input until a fresh one arrives. Real time (``lockstep: false``): a controller ticks
+on the states as they arrive, at those stamped on its rate's grid (tick_on_state), on
+the inputs stamped at or before them (the newest if none is); nothing waits; inputs
+older than ``input_timeout_s`` are stale; wall-clock timers run the watchdogs. The
+plant starts when the graph is ready (heli_plant.node).
 """
 from __future__ import annotations
 
@@ -350,7 +351,9 @@ class ControllerNode(LoopNode):
             return
         t, x = got
         self.last_state = (t, x)
-        if self.lockstep and t % self.period == 0:
+        if not self.lockstep:
+            self.tick_on_state(t, x)
+        elif t % self.period == 0:
             if t in self.pending and not np.array_equal(self.pending[t], x):
                 self.report(t, convert.ERROR, f'two different states stamped {t * 1e-9:.3f} s: '
                             'another publisher on the topic? kept the first', every_ns=0)
@@ -407,32 +410,44 @@ class ControllerNode(LoopNode):
                 return
             self.tick(t, self.pending.pop(t), False)
 
+    def tick_on_state(self, t: int, x) -> None:
+        """Real time: tick on a state as it arrives, at its own stamp (the path interpolated
+        and the attitude command carried forward to the time the state was sampled), when
+        its stamp reaches a new period of this loop (``t // period`` grows): the schedule
+        of lockstep, ticks at the states stamped on the loop's grid, without waiting for
+        any input, and no timer's jitter in it (a timer that ticked on the latest state
+        skipped ticks when it fired late: 20 ms gaps in the controls). A state stamped off
+        the grid (a plant that skipped ahead) ticks at once. Until the upstream input has
+        arrived once, wait for it up to input_timeout_s after the first state (start-up
+        order), then tick anyway (the safe behaviour). Not while a second publisher is on
+        an input (watch_publishers)."""
+        if self.last_tick_ns is not None and t // self.period <= self.last_tick_ns // self.period:
+            return
+        now = self.now_ns()
+        if self.first_state_ns is None:
+            self.first_state_ns = now
+        if self._crowded:
+            return  # the ERROR stays up while a second publisher is there
+        if self.inputs.latest()[0] is None and \
+                now - self.first_state_ns < self.params['input_timeout_s'] * 1e9:
+            self.report(now, convert.WARN, f'waiting for the first {self.upstream_name}')
+            return
+        self.last_tick_ns = t
+        self.tick(t, x, True)
+
     def on_timer(self) -> None:
-        """Real time: tick on the latest state, at its own stamp (the path interpolated and
-        the attitude command carried forward to the time the state was sampled, so that the
-        timers' jitter does not enter the commands), once per state. Until the upstream
-        input has arrived once, wait for it up to input_timeout_s after the first state
-        (start-up order), then tick anyway (the safe behaviour)."""
+        """Real time, at the loop's rate: the watchdogs (the loop ticks on the states,
+        tick_on_state): before the plant's first state a WARN, a state older than
+        input_timeout_s an ERROR (no tick comes then), a second publisher on an input an
+        ERROR."""
         now = self.get_clock().now().nanoseconds
         if self.last_state is None:
             self.report(now, convert.WARN, "waiting for the plant's state (it starts when "
                         'the graph is ready)')
             return
-        if self.first_state_ns is None:
-            self.first_state_ns = now
         if self.watch_publishers(now):
             return  # the ERROR stays up while a second publisher is there
-        t, x = self.last_state
-        age = now - t
+        age = now - self.last_state[0]
         if age > self.params['input_timeout_s'] * 1e9:
             self.report(now, convert.ERROR, 'state stale: not ticking (is the plant running?)',
                         {'age_s': f'{age * 1e-9:.3f}'})
-            return
-        if self.inputs.latest()[0] is None and \
-                now - self.first_state_ns < self.params['input_timeout_s'] * 1e9:
-            self.report(now, convert.WARN, f'waiting for the first {self.upstream_name}')
-            return
-        if t == self.last_tick_ns:
-            return  # no new state since the last tick
-        self.last_tick_ns = t
-        self.tick(t, x, True)
