@@ -33,6 +33,9 @@ Everything else runs in-process (``heli_bringup.cli.main`` with SystemExit caugh
 exception escaping ``main`` is rendered as the console script would show it (traceback
 on stderr, exit status 1). Each in-process case has a wall-clock limit as well (a bad
 input that actually flies, or waits, is a finding, not a hang).
+
+``HELI_BAD_INPUTS_LOG=FILE`` appends one markdown row per case (id, exit status, the
+line it printed) to FILE: the table of what each bad input gives.
 """
 from __future__ import annotations
 
@@ -899,6 +902,9 @@ def test_bad_input(case: Case, tmp_path, monkeypatch, request, capfd):
                         'another, naming a key that is not the problem)')
     if out.strip():
         problems.append(f'stdout not empty (it ran): {_show(out, 2)}')
+    if os.environ.get('HELI_BAD_INPUTS_LOG'):  # the table of what each case said
+        with open(os.environ['HELI_BAD_INPUTS_LOG'], 'a') as f:
+            f.write(f'| {case.id} | {code} | `{said.replace(str(tmp_path), "TMP")}` |\n')
     assert not problems, (f'heli {" ".join(a.replace(str(tmp_path), "TMP") for a in argv)}: '
                           + '; '.join(problems) + ' -- stderr: '
                           + _show(err.replace(str(tmp_path), 'TMP')))
