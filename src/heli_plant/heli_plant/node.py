@@ -71,6 +71,7 @@ class PlantNode(LoopNode):
         self.one_publisher(self.controls_sub, topics.CONTROLS_TOPIC)
         self.controls_stamp = None  # the newest control taken [ns] (real time)
         self.start_ns = None  # real time: the start chosen once the graph is ready [ns]
+        self._next_look = 0  # real time, before the start: when to look at the graph [ns]
         if self.lockstep:
             self.grace_timer(self.advance)
             self.get_logger().info(
@@ -125,7 +126,8 @@ class PlantNode(LoopNode):
 
     def awaiting(self) -> list[str]:
         """Real time: what the graph still lacks before the start (empty: ready): the
-        state's readers as in lockstep (:meth:`ready`), a publisher on the controls, the
+        state's (and measured air data's) readers as in lockstep (:meth:`ready`), a
+        publisher on the controls, the
         attitude command and the path (the three other nodes). wait_subscribers 0: none
         (a plant alone starts at once, holding its trim controls)."""
         n = self.params['wait_subscribers']
@@ -133,6 +135,9 @@ class PlantNode(LoopNode):
             return []
         ok, what = start.matched(self, self.state_pub, n, min(n, 2))
         lacking = [] if ok else [f'state readers: {what}']
+        if self.params['air_data'] == 'measured':  # the controllers read it too
+            ok, what = start.matched(self, self.air_pub, n, min(n, 2))
+            lacking += [] if ok else [f'air-data readers: {what}']
         lacking += [f'a publisher on {topic}' for topic in
                     (topics.CONTROLS_TOPIC, topics.ATTITUDE_CMD_TOPIC, topics.PATH_TOPIC)
                     if self.count_publishers(topic) < 1]
@@ -217,6 +222,9 @@ class PlantNode(LoopNode):
         now = (self.get_clock().now().nanoseconds // self.dt_ns) * self.dt_ns
         if not self.started:
             if self.start_ns is None:
+                if now < self._next_look:  # the graph looked at 20 times a second
+                    return
+                self._next_look = now + 50_000_000
                 lacking = self.awaiting()
                 if lacking:
                     self.report(now, convert.WARN, 'waiting for the graph: ' + '; '.join(lacking))
