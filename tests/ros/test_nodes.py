@@ -734,15 +734,22 @@ def test_real_time_controller_reports_a_stale_state_and_a_second_plant(ros, sett
                   convert.state_to_msg(fast.get_clock().now().nanoseconds, x0))
     got = _diag_until(probe, 'state stale: not ticking')
     assert got[0].level == convert.ERROR
+    now_msg = lambda: convert.state_to_msg(fast.get_clock().now().nanoseconds, x0)  # noqa: E731
+    probe.keep_publishing(topics.STATE_TOPIC, Odometry, now_msg)  # the plant at 100 Hz
+    t_end = time.monotonic() + 1.5  # its checks settle: one publisher seen
+    while time.monotonic() < t_end:
+        ex.spin_once(timeout_sec=0.01)
     rogue = rclpy.create_node('rogue_plant', context=ctx)
     nodes.append(rogue)
     ex.add_node(rogue)
     pub = rogue.create_publisher(Odometry, topics.STATE_TOPIC, topics.LOCKSTEP_QOS)
-    now_msg = lambda: convert.state_to_msg(fast.get_clock().now().nanoseconds, x0)  # noqa: E731
-    probe.keep_publishing(topics.STATE_TOPIC, Odometry, now_msg)  # both publish at 100 Hz;
-    rogue.create_timer(0.01, lambda: pub.publish(now_msg()))      # the node's timer watches
+    t_rogue = time.monotonic()
+    rogue.create_timer(0.01, lambda: pub.publish(now_msg()))  # the node's timer watches
     got = _diag_until(probe, '2 publishers on /heli/state')
     assert got[0].level == convert.ERROR
+    latency = time.monotonic() - t_rogue
+    print(f'rogue plant reported after {latency:.3f} s')
+    assert latency <= 2.0  # checked once a second: within two checks
 
 
 def test_real_time_losses_are_counted_per_input_and_reported(ros, settings_for):
