@@ -628,9 +628,9 @@ def _diag_until(probe, text, timeout=6.0):
 
 def _stand_in_graph(ctx, ex, nodes, without=()):
     """Nodes named like the graph's that hold its endpoints (and publish nothing): two
-    readers of the state and the air data, writers of the path, attitude command and controls (less the
-    topics in ``without``): what a real-time plant waits for before it starts. Returns
-    {topic: publisher} (the readers are kept by their nodes)."""
+    readers of the state and the air data, writers of the path, attitude command and
+    controls (less the topics in ``without``): what a real-time plant waits for before
+    it starts. Returns {topic: publisher} (the readers are kept by their nodes)."""
     for name in ('heli_slow_ctrl', 'heli_fast_ctrl'):
         n = _add(ex, nodes, rclpy.create_node(name, context=ctx))
         n.create_subscription(Odometry, topics.STATE_TOPIC, lambda m: None, topics.LOCKSTEP_QOS)
