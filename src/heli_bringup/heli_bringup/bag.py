@@ -24,6 +24,7 @@ import json
 import os
 import sys
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import yaml
@@ -211,26 +212,20 @@ class BagWriter:
         self.topics[topic] = {'id': cid, 'type': schema.name, 'qos': qos,
                               'hash': channel_metadata.get('topic_type_hash', ''), 'count': 0}
 
+    @contextmanager
     def _guard(self, what: str):
-        """Context: an OSError while writing marks the writer failed, as a BagWriteError."""
-        writer = self
-
-        class _G:
-            def __enter__(self):
-                if writer.failed:
-                    raise BagWriteError(writer.failed)
-                return self
-
-            def __exit__(self, typ, exc, tb):
-                if typ is not None and issubclass(typ, OSError):
-                    n = sum(c['count'] for c in writer.topics.values())
-                    writer.failed = (f'{writer.dir}: cannot write ({what}): '
-                                     f'{exc.strerror or exc}, after {n} messages; what was '
-                                     'written is in its completed chunks: heli bag recover '
-                                     f'{writer.dir} NEW_BAG restores it')
-                    raise BagWriteError(writer.failed) from None
-                return False
-        return _G()
+        """An OSError while writing marks the writer failed, as a BagWriteError; a writer
+        that failed before refuses at once."""
+        if self.failed:
+            raise BagWriteError(self.failed)
+        try:
+            yield
+        except OSError as exc:
+            n = sum(c['count'] for c in self.topics.values())
+            self.failed = (f'{self.dir}: cannot write ({what}): {exc.strerror or exc}, after '
+                           f'{n} messages; what was written is in its completed chunks: heli '
+                           f'bag recover {self.dir} NEW_BAG restores it')
+            raise BagWriteError(self.failed) from None
 
     def write(self, topic: str, t_ns: int, data: bytes) -> None:
         """One serialized (CDR) message at time t_ns [ns]."""

@@ -130,6 +130,8 @@ class _Monitor:
         self.realtime = realtime
         self.start_ns = None  # real time: from /heli/start
         self.newest: dict[str, int] = {}  # real time: the newest state and actuator stamps
+        #: time.perf_counter() when the first state came (the flight's wall time from it)
+        self.first_state_wall = None
         self.rows = {}
         if settings is not None and realtime:  # stamps on no schedule: rows as they come
             r = settings.rates
@@ -221,6 +223,8 @@ class _Monitor:
                 self.start_ns = t
             elif topic in (topics.STATE_TOPIC, topics.ACTUATORS_TOPIC):
                 self.newest[topic] = max(t, self.newest.get(topic, t))
+            if topic == topics.STATE_TOPIC and self.first_state_wall is None:
+                self.first_state_wall = time.perf_counter()
             if self.bag is not None and self.failure is None:
                 try:  # (raised from a callback, rclpy would log a FATAL and a traceback)
                     if topic not in self.bag.topics:
@@ -236,10 +240,6 @@ class _Monitor:
     def state_count(self) -> int:
         """States received so far (a stalled graph's measure of progress)."""
         return self.rows[topics.STATE_TOPIC].n if self.realtime else self.grids['states'].count
-
-    @property
-    def started(self) -> bool:
-        return self.state_count > 0
 
     def missing(self) -> dict[str, list[int]]:
         """Stamps [ns] not (yet) received, per kind, of every sample the metrics need."""
@@ -453,16 +453,10 @@ def _run_in_process(settings, args, domain_id, executor_kind, timeout_s, bag=Non
         for n in nodes:
             ex.add_node(n)
         wall0 = time.perf_counter()
-        first = [None]  # the wall time of the first state (real time: after the start wait)
-
-        def done():
-            listening = monitor.poll()
-            if first[0] is None and monitor.started:
-                first[0] = time.perf_counter()
-            return listening and (plant.finished or plant.failed)
         # (one process: the monitor's subscriptions are matched at once, at the first poll)
-        _spin_until(ex, done, timeout_s, 'the graph', lambda: monitor.state_count)
-        wall = time.perf_counter() - (first[0] or wall0)
+        _spin_until(ex, lambda: monitor.poll() and (plant.finished or plant.failed), timeout_s,
+                    'the graph', lambda: monitor.state_count)
+        wall = time.perf_counter() - (monitor.first_state_wall or wall0)
         if plant.failed:
             raise RuntimeError(f'the plant stopped: {plant.failed}')
         # let the monitor take the last messages
@@ -530,13 +524,10 @@ def _run_processes(settings, args, domain_id, timeout_s, log_dir: Path | None = 
             with open(logs[-1], 'w') as log:  # a file, never an undrained pipe
                 procs.append(subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT))
         wall0 = time.perf_counter()
-        first = [None]
         finished = [None]  # when the plant process exited, done
 
         def done():
             monitor.poll()
-            if first[0] is None and monitor.started:
-                first[0] = time.perf_counter()
             if monitor.complete():
                 return True
             for p, log in zip(procs, logs):
@@ -559,7 +550,7 @@ def _run_processes(settings, args, domain_id, timeout_s, log_dir: Path | None = 
         except TimeoutError as exc:
             raise TimeoutError(f'{exc}; node logs in {log_dir}:\n' + '\n'.join(
                 f'--- {log.stem}\n{_tail(log, 5)}' for log in logs)) from None
-        wall = time.perf_counter() - (first[0] or wall0)
+        wall = time.perf_counter() - (monitor.first_state_wall or wall0)
         return monitor.result(settings, wall)
     finally:
         for p in procs:

@@ -19,7 +19,7 @@ from heli_common.config import config_dir
 
 from .bag import BagError
 from .graph import init_context, teardown
-from .report import find_bag, read_metadata
+from .report import find_bag, read_metadata, recorded_in_real_time
 
 
 def read_raw(bag: Path, topics=None) -> tuple[dict, dict, dict]:
@@ -27,7 +27,7 @@ def read_raw(bag: Path, topics=None) -> tuple[dict, dict, dict]:
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
     bag = find_bag(bag)
-    custom = dict(read_metadata(bag).get('custom_data') or {})
+    custom = read_metadata(bag)['custom_data']
     try:
         out, types = {}, {}
         with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
@@ -64,7 +64,7 @@ def replay_controllers(bag: Path, preset: str | None = None, domain_id: int | No
     needed = {topics.STATE_TOPIC, topics.PATH_TOPIC, topics.ATTITUDE_CMD_TOPIC,
               topics.CONTROLS_TOPIC}
     raw, _, custom = read_raw(bag, needed | {topics.AIR_DATA_TOPIC, topics.START_TOPIC})
-    if raw.pop(topics.START_TOPIC, None) or custom.get('clock') == 'real time':
+    if recorded_in_real_time(custom, bool(raw.pop(topics.START_TOPIC, None))):
         raise BagError(f'{bag}: recorded in real time: which inputs each controller tick had '
                        'is not in the bag (they came as they came), so there is nothing exact '
                        'to replay; replay-controllers needs a lockstep bag (heli fly without '

@@ -40,6 +40,8 @@ class RecordedRun:
     custom: dict
     counts: dict
     start_ns: int = 0  # the run's time 0 in the stamps' time [ns] (real time: /heli/start)
+    #: real time: the state gaps and the longest [s] (rd.RealTimeRun); None in lockstep
+    gaps: tuple[int, float] | None = None
 
 
 def find_bag(path: Path) -> Path:
@@ -55,15 +57,16 @@ def find_bag(path: Path) -> Path:
 
 
 def read_metadata(bag: Path) -> dict:
-    """The ``rosbag2_bagfile_information`` of a bag directory's metadata.yaml; one-line
-    BagError when it is not one."""
+    """The ``rosbag2_bagfile_information`` of a bag directory's metadata.yaml (its
+    ``topics_with_message_count`` a list, its ``custom_data`` a dict, empty when absent);
+    one-line BagError when it is not one."""
     import yaml
     try:
         info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
         if not isinstance(info, dict):
             raise TypeError(f'a {type(info).__name__}, not a mapping')
         info['topics_with_message_count'] = list(info.get('topics_with_message_count') or [])
-        dict(info.get('custom_data') or {})
+        info['custom_data'] = dict(info.get('custom_data') or {})
         return info
     except yaml.YAMLError as exc:
         mark = getattr(exc, 'problem_mark', None)
@@ -97,13 +100,19 @@ def _custom_json(bag: Path, custom: dict, key: str, default, shape: tuple):
                        f'numbers as heli fly writes it ({exc})') from None
 
 
+def recorded_in_real_time(custom: dict, has_start: bool) -> bool:
+    """Whether a bag is of a real-time run: it holds /heli/start, or heli fly wrote
+    ``clock: real time`` into its custom_data."""
+    return has_start or custom.get('clock') == 'real time'
+
+
 def read_run(path: Path) -> RecordedRun:
     """Read a bag written by ``heli fly`` into arrays; clear errors for anything else."""
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
     bag = find_bag(path)
     horizons = {}
-    custom = dict(read_metadata(bag).get('custom_data') or {})
+    custom = read_metadata(bag)['custom_data']
     try:
         with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
             present = {c.topic for c in r.connections}
@@ -138,7 +147,7 @@ def read_run(path: Path) -> RecordedRun:
     if not states.n or not cmds.n or not horizons:
         raise BagError(f'{bag}: the bag holds no flight (states {states.n}, commands '
                        f'{cmds.n}, horizons {len(horizons)})')
-    if start_ns is not None or custom.get('clock') == 'real time':
+    if recorded_in_real_time(custom, start_ns is not None):
         return _real_time_run(bag, rows, start_ns, horizons, custom, counts)
     s_t, s_x = states.sorted()
     c_t, c = cmds.sorted()
@@ -177,9 +186,9 @@ def _real_time_run(bag, rows, start_ns, horizons, custom, counts) -> RecordedRun
     if not len(run.t_ns):
         raise BagError(f'{bag}: no state with its step\'s actuator sample after the start: '
                        'no run to measure')
-    custom = dict(custom, state_gaps=str(run.gaps), max_state_gap_s=repr(run.max_gap_ns * 1e-9))
     return RecordedRun((run.t_ns - start_ns) * 1e-9, run.dt_ns * 1e-9, run.x, run.att,
-                       run.u_act, run.saturated, horizons, custom, counts, start_ns)
+                       run.u_act, run.saturated, horizons, custom, counts, start_ns,
+                       (run.gaps, run.max_gap_ns * 1e-9))
 
 
 class _RecordedPath:
@@ -241,9 +250,8 @@ def _report(run: RecordedRun, bag: Path, out: Path) -> dict:
                                           (3,)))
     if wall != wall:  # not recorded (a recovered bag): no wall time, no real-time factor
         del m['wall_time_s'], m['real_time_factor']
-    if 'state_gaps' in run.custom:  # real time, as heli fly --realtime reports it
-        m['state_gaps'] = int(run.custom['state_gaps'])
-        m['max_state_gap_s'] = float(run.custom['max_state_gap_s'])
+    if run.gaps is not None:  # real time, as heli fly --realtime reports it
+        m['state_gaps'], m['max_state_gap_s'] = run.gaps
     p_c, v_c, _, _ = rp.sample_many(run.t)
     fig = plots.tracking_figure(run.t, run.x, run.att_cmd, p_c, v_c)
     fig.savefig(out / 'tracking.png', dpi=110)

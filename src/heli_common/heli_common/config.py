@@ -166,15 +166,21 @@ def load_yaml(path: str | os.PathLike) -> Any:
 GRAPH_NODES = ('/**', 'heli_traj', 'heli_slow_ctrl', 'heli_fast_ctrl', 'heli_plant')
 
 
-def ros_parameters(path: str | os.PathLike, node_name: str) -> 'Section':
-    """The ``node_name: ros__parameters:`` block of a parameter file, as a Section."""
-    path = os.fspath(path)
-    data = load_yaml(path)
+def check_top_level(path: str, data: Any) -> None:
+    """ConfigError when a parameter file's mapping has a top-level key that is not one of
+    GRAPH_NODES."""
     if isinstance(data, dict):
         stray = [k for k in data if k not in GRAPH_NODES]
         if stray:
             raise ConfigError(f'{path}: unknown top-level key {stray[0]!r} (a parameter file '
                               f'holds blocks of {", ".join(GRAPH_NODES)})')
+
+
+def ros_parameters(path: str | os.PathLike, node_name: str) -> 'Section':
+    """The ``node_name: ros__parameters:`` block of a parameter file, as a Section."""
+    path = os.fspath(path)
+    data = load_yaml(path)
+    check_top_level(path, data)
     if not isinstance(data, dict) or node_name not in data:
         raise ConfigError(f'{path}: missing top-level key {node_name!r} '
                           f'(expected "{node_name}: ros__parameters: ...")')

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
-from .config import GRAPH_NODES, ConfigError, config_dir, load_yaml, named_file
+from .config import ConfigError, check_top_level, config_dir, load_yaml, named_file
 
 KINDS = ('double', 'int', 'bool', 'string', 'double_array')
 #: What the controllers know of the air: ``measured`` (an ideal air-data system: the
@@ -401,10 +401,7 @@ def flatten(block: dict, prefix: str = '') -> dict:
 def _block(data: Any, path: str, node: str, required: bool = True) -> dict:
     if not isinstance(data, dict):
         raise ConfigError(f'{path}: expected "NODE: ros__parameters: ..." mappings')
-    stray = [k for k in data if k not in GRAPH_NODES]
-    if stray:
-        raise ConfigError(f'{path}: unknown top-level key {stray[0]!r} (a parameter file '
-                          f'holds blocks of {", ".join(GRAPH_NODES)})')
+    check_top_level(path, data)
     if node not in data:
         if required:
             raise ConfigError(f'{path}: missing top-level key {node!r} (expected '

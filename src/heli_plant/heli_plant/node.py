@@ -110,44 +110,42 @@ class PlantNode(LoopNode):
         if self.lockstep:
             self.clock_pub.publish(ClockMsg(clock=convert.to_stamp(self.t)))
 
-    def ready(self) -> bool:
-        """The lockstep start barrier (heli_ros.start): the state and (with measured air
-        data) the air-data publishers are matched with ``wait_subscribers`` readers (DDS
-        matched counts), among them the controllers (up to two: the graph lists them), each
-        publisher with every matchable reader the graph lists (a monitor, a recorder), and
-        the controls subscription with a publisher."""
+    def lacking(self) -> list[str]:
+        """What the graph still lacks before the start (empty: ready), the start barrier
+        (heli_ros.start): the state's and (with measured air data) the air data's
+        publishers matched with ``wait_subscribers`` readers (DDS matched counts), among
+        them the controllers (up to two: the graph lists them), each publisher with every
+        matchable reader the graph lists (a monitor, a recorder), and the controls
+        subscription with a publisher; in real time also a publisher on the attitude
+        command and the path (the nodes' first messages are not held there, so the three
+        other nodes must be up). Real time, wait_subscribers 0: nothing (a plant alone
+        starts at once, holding its trim controls)."""
         n = self.params['wait_subscribers']
-        k = min(n, 2)  # the slow and the fast loop: the state's consumers
-        air_n, air_k = (n, k) if self.params['air_data'] == 'measured' else (0, 0)
-        return (start.matched(self, self.state_pub, n, k)[0]
-                and start.matched(self, self.air_pub, air_n, air_k)[0]
-                and start.matched(self, self.act_pub)[0]
-                and self.controls_sub.get_publisher_count() >= 1)
-
-    def awaiting(self) -> list[str]:
-        """Real time: what the graph still lacks before the start (empty: ready): the
-        state's (and measured air data's) readers as in lockstep (:meth:`ready`), a
-        publisher on the controls, the
-        attitude command and the path (the three other nodes). wait_subscribers 0: none
-        (a plant alone starts at once, holding its trim controls)."""
-        n = self.params['wait_subscribers']
-        if n == 0:
+        if n == 0 and not self.lockstep:
             return []
-        ok, what = start.matched(self, self.state_pub, n, min(n, 2))
-        lacking = [] if ok else [f'state readers: {what}']
-        if self.params['air_data'] == 'measured':  # the controllers read it too
-            ok, what = start.matched(self, self.air_pub, n, min(n, 2))
-            lacking += [] if ok else [f'air-data readers: {what}']
-        lacking += [f'a publisher on {topic}' for topic in
-                    (topics.CONTROLS_TOPIC, topics.ATTITUDE_CMD_TOPIC, topics.PATH_TOPIC)
-                    if self.count_publishers(topic) < 1]
+        k = min(n, 2)  # the slow and the fast loop: the state's consumers
+        measured = self.params['air_data'] == 'measured'
+        lacking = []
+        for what, pub, need, consumers in (
+                ('state', self.state_pub, n, k),
+                ('air-data', self.air_pub, n if measured else 0, k if measured else 0),
+                ('actuator', self.act_pub, 0, 0)):
+            ok, awaited = start.matched(self, pub, need, consumers)
+            if not ok:
+                lacking.append(f'{what} readers: {awaited}')
+        if self.controls_sub.get_publisher_count() < 1:
+            lacking.append(f'a publisher on {topics.CONTROLS_TOPIC}')
+        if not self.lockstep:
+            lacking += [f'a publisher on {topic}' for topic in
+                        (topics.ATTITUDE_CMD_TOPIC, topics.PATH_TOPIC)
+                        if self.count_publishers(topic) < 1]
         return lacking
 
     def advance(self):
         if self.finished or self.failed:
             return
         if not self.started:
-            if not self.ready():
+            if self.lacking():
                 return
             self.started = True
             self.publish_state()
@@ -225,7 +223,7 @@ class PlantNode(LoopNode):
                 if now < self._next_look:  # the graph looked at 20 times a second
                     return
                 self._next_look = now + 50_000_000
-                lacking = self.awaiting()
+                lacking = self.lacking()
                 if lacking:
                     self.report(now, convert.WARN, 'waiting for the graph: ' + '; '.join(lacking))
                     return

@@ -179,9 +179,7 @@ class LoopNode(Node):
             link['lost'] += lost
             link['window_lost'] += lost
             link['window_gap_ns'] = max(link['window_gap_ns'], gap)
-        wall = self.wall.now().nanoseconds
-        if link['window_lost'] and wall - self._loss_said.get(what, -math.inf) >= 1_000_000_000:
-            self._loss_said[what] = wall
+        if link['window_lost'] and self._once_a_second(self._loss_said, what):
             self.report(t, convert.WARN, f'{what}: {link["window_lost"]} messages lost since '
                         f'the last report (largest gap {link["window_gap_ns"] * 1e-6:.0f} ms, '
                         f'expected every {period * 1e-6:.0f} ms)', every_ns=0)
@@ -219,12 +217,19 @@ class LoopNode(Node):
 
     _crowded = False
 
+    def _once_a_second(self, said: dict, what: str) -> bool:
+        """Whether ``what`` may be said again: True at most once a second of wall time per
+        key of ``said`` (which keeps when it was last said)."""
+        wall = self.wall.now().nanoseconds
+        if wall - said.get(what, -math.inf) < 1_000_000_000:
+            return False
+        said[what] = wall
+        return True
+
     def _reject(self, what: str, reason: str, last: int | None) -> None:
         n = self.rejected.get(what, 0) + 1
         self.rejected[what] = n
-        wall = self.wall.now().nanoseconds
-        if wall - self._rejection_said.get(what, -math.inf) >= 1_000_000_000:
-            self._rejection_said[what] = wall
+        if self._once_a_second(self._rejection_said, what):
             self.report(last or 0, convert.ERROR, f'{what} rejected ({n} so far): {reason}',
                         {'rejected': n}, every_ns=0)
         return None
@@ -440,7 +445,7 @@ class ControllerNode(LoopNode):
         tick_on_state): before the plant's first state a WARN, a state older than
         input_timeout_s an ERROR (no tick comes then), a second publisher on an input an
         ERROR."""
-        now = self.get_clock().now().nanoseconds
+        now = self.now_ns()
         if self.last_state is None:
             self.report(now, convert.WARN, "waiting for the plant's state (it starts when "
                         'the graph is ready)')
