@@ -5,7 +5,7 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.setup-stamp
-PKGS   := heli_common heli_traj heli_ros heli_plant heli_nav heli_slow_ctrl heli_fast_ctrl heli_analysis heli_bringup
+PKGS   := heli_common heli_traj heli_ros heli_plant heli_nav heli_slow_ctrl heli_fast_ctrl heli_view heli_analysis heli_bringup
 
 .PHONY: setup run test test-unit bench clean
 

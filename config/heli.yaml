@@ -36,3 +36,8 @@ heli_nav:
   ros__parameters:
     gate_probability: 0.9999     # chi-square innovation gate of every aiding sample
     accel_filter_hz: 20.0        # low-pass of the published angular acceleration [Hz]
+heli_view:
+  ros__parameters:
+    port: 8765                   # Foxglove WebSocket server (0: any free port)
+    host: 127.0.0.1              # this machine only (0.0.0.0: every interface)
+    scene_hz: 20.0               # helicopter model updates in the scene markers [Hz]

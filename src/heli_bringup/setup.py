@@ -14,8 +14,9 @@ setup(
         ('share/' + package_name + '/launch', sorted(glob.glob('launch/*.launch.xml'))),
     ],
     install_requires=[
-        'numpy', 'PyYAML', 'mcap', 'rosbags', 'heli_common', 'heli_ros', 'heli_plant',
-        'heli_traj', 'heli_slow_ctrl', 'heli_fast_ctrl', 'heli_nav', 'heli_analysis'],
+        'numpy', 'PyYAML', 'mcap', 'rosbags', 'foxglove-sdk', 'websockets', 'heli_common',
+        'heli_ros', 'heli_plant', 'heli_traj', 'heli_slow_ctrl', 'heli_fast_ctrl', 'heli_nav',
+        'heli_view', 'heli_analysis'],
     zip_safe=True,
     maintainer='heli-fc developers',
     maintainer_email='dev@heli-fc.invalid',

@@ -31,8 +31,11 @@ def offered(durability: str) -> dict:
 
 
 #: offered_qos_profiles per topic of a flight: one profile per publisher (the four nodes
-#: publish /diagnostics)
-OFFERED = {'/clock': [offered('transient_local')], '/diagnostics': [offered('volatile')] * 4}
+#: publish /diagnostics); the scene's /tf_static and markers, written by the recorder, as
+#: the live view offers them (so that ros2 bag play latches them)
+OFFERED = {'/clock': [offered('transient_local')], '/diagnostics': [offered('volatile')] * 4,
+           '/tf_static': [offered('transient_local')],
+           '/heli/scene/markers': [offered('transient_local')]}
 
 
 @pytest.fixture(scope='module')
@@ -294,6 +297,7 @@ def test_play_republishes_with_clock(recorded):
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
     pacing = counts.pop('pacing_wall_s')
+    assert counts.pop('skipped') == {}  # (only the controls asked for)
     assert counts == {topics.CONTROLS_TOPIC: 600}  # 2 s .. 8 s at 100 Hz
     assert len(got) == 600 and convert.from_stamp(got[0].header.stamp) == 2000 * MS
     # 5.99 s of recording (2.00 .. 7.99 s) at 8x: 0.74875 s; the player waits for each

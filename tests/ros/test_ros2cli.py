@@ -75,7 +75,7 @@ def _wait_for_node(env, name, timeout=20.0):
     t0 = time.monotonic()
     while time.monotonic() - t0 < timeout:
         code, out = ros2(env, 'param', 'list', name, timeout=30)
-        if code == 0 and 'rates.plant_hz' in out:
+        if code == 0 and 'scenario' in out:
             return
         time.sleep(0.5)
     raise AssertionError(f'{name} did not come up: {out}')
@@ -87,23 +87,31 @@ def test_pkg_executables_list_every_node(ws):
     assert code == 0, out
     for pkg, exe in (('heli_plant', 'plant_node'), ('heli_traj', 'traj_node'),
                      ('heli_slow_ctrl', 'slow_node'), ('heli_fast_ctrl', 'fast_node'),
-                     ('heli_nav', 'nav_node'), ('heli_bringup', 'heli')):
+                     ('heli_nav', 'nav_node'), ('heli_view', 'view_node'),
+                     ('heli_bringup', 'heli')):
         assert f'{pkg} {exe}' in out, out
 
 
 def test_param_dump_of_every_node_gives_every_parameter(ws):
     """The four nodes started by hand (lockstep: they wait for each other, and answer
-    parameter requests meanwhile), and the navigation node (it needs sensing estimated):
-    `ros2 param dump` of each has all its parameters with the values of config/ (and the
-    override)."""
+    parameter requests meanwhile), the navigation node (it needs sensing estimated) and
+    the live view: `ros2 param dump` of each has all its parameters with the values of
+    config/ (and the overrides); the view puts the scene's markers on the graph."""
     env, tmp = ws
     started = [Running(env, tmp, pkg, exe) for pkg, exe in (
         ('heli_traj', 'traj_node'), ('heli_slow_ctrl', 'slow_node'),
-        ('heli_fast_ctrl', 'fast_node'), ('heli_plant', 'plant_node'))]
+        ('heli_fast_ctrl', 'fast_node'))]
+    # a long flight: still flying when the view joins
+    started.append(Running(env, tmp, 'heli_plant', 'plant_node', '--ros-args', '-p',
+                           'duration_s:=600.0'))
     started.append(Running(env, tmp, 'heli_nav', 'nav_node', '--ros-args', '-p',
                            'sensing:=estimated'))
     try:
-        for node in ('heli_traj', 'heli_slow_ctrl', 'heli_fast_ctrl', 'heli_plant', 'heli_nav'):
+        for node in ('heli_traj', 'heli_slow_ctrl', 'heli_fast_ctrl', 'heli_plant', 'heli_nav',
+                     'heli_view'):
+            if node == 'heli_view':  # the view joins the running graph
+                started.append(Running(env, tmp, 'heli_view', 'view_node', '--ros-args', '-p',
+                                       'port:=0'))
             _wait_for_node(env, f'/{node}')
             code, out = ros2(env, 'param', 'dump', f'/{node}')
             assert code == 0, out
@@ -112,8 +120,15 @@ def test_param_dump_of_every_node_gives_every_parameter(ws):
             expect = load_node_parameters(node, 'default')
             if node == 'heli_nav':
                 expect['sensing'] = 'estimated'
+            if node == 'heli_view':
+                expect['port'] = 0
+            if node == 'heli_plant':
+                expect['duration_s'] = 600.0
             assert {k: dumped[k] for k in expect} == expect, node
             assert set(dumped) - set(expect) <= {'use_sim_time', 'start_type_description_service'}
+        code, out = ros2(env, 'topic', 'echo', '--once', '/heli/scene/markers',
+                         'visualization_msgs/msg/MarkerArray', timeout=60)
+        assert code == 0 and 'frame_id: map' in out and 'ns: helicopter' in out, out
     finally:
         for r in started:
             r.stop()

@@ -13,7 +13,8 @@ import pytest
 SRC = Path(__file__).resolve().parents[2] / 'src'
 PACKAGES = sorted(p.name for p in SRC.iterdir() if (p / 'package.xml').is_file())
 #: The node packages: a ROS-free core (every module but node.py) and a node.
-NODE_PACKAGES = ('heli_traj', 'heli_plant', 'heli_slow_ctrl', 'heli_fast_ctrl', 'heli_nav')
+NODE_PACKAGES = ('heli_traj', 'heli_plant', 'heli_slow_ctrl', 'heli_fast_ctrl', 'heli_nav',
+                 'heli_view')
 ROS_FREE_PACKAGES = ('heli_common', 'heli_analysis')
 #: Layers, bottom to top. The cores of the node packages sit above the shared
 #: definitions; the ROS plumbing and the (ROS-free) analysis both sit above the cores and
@@ -23,7 +24,10 @@ COMMON, CORE, PLUMBING, NODE, BRINGUP = range(5)
 ROSDEP = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
           'matplotlib': 'python3-matplotlib', 'mcap': 'python3-mcap',
           'rosbags': 'python3-rosbags', 'distributed': 'python3-distributed',
-          'control': 'python3-control', 'rclpy': 'rclpy'}
+          'control': 'python3-control', 'rclpy': 'rclpy',
+          'foxglove': 'python3-foxglove-sdk-pip', 'mcap_ros2': 'python3-mcap-ros2-support-pip',
+          'rosidl_runtime_py': 'rosidl_runtime_py', 'websockets': 'python3-websockets',
+          'mpl_toolkits': 'python3-matplotlib'}
 STDLIB = set(sys.stdlib_module_names)
 
 
@@ -97,8 +101,8 @@ def test_importlib_is_not_used_to_hide_an_import():
 
 def test_every_module_is_in_a_layer_and_the_layers_are_what_the_readme_says():
     assert set(PACKAGES) == {'heli_common', 'heli_traj', 'heli_plant', 'heli_slow_ctrl',
-                             'heli_fast_ctrl', 'heli_nav', 'heli_ros', 'heli_analysis',
-                             'heli_bringup'}
+                             'heli_fast_ctrl', 'heli_nav', 'heli_view', 'heli_ros',
+                             'heli_analysis', 'heli_bringup'}
     for m in MODULES:
         layer(m)
 

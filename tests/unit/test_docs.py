@@ -24,7 +24,8 @@ def test_launch_description_starts_the_executables():
                      ('heli_slow_ctrl', 'slow_node', 'heli_slow_ctrl'),
                      ('heli_fast_ctrl', 'fast_node', 'heli_fast_ctrl'),
                      ('heli_plant', 'plant_node', 'heli_plant'),
-                     ('heli_nav', 'nav_node', 'heli_nav')}  # (with sensing:=estimated)
+                     ('heli_nav', 'nav_node', 'heli_nav'),  # (with sensing:=estimated)
+                     ('heli_view', 'view_node', 'heli_view')}  # (with view:=true)
     for setup in (REPO / 'src').glob('heli_*/setup.py'):
         text = setup.read_text()
         for pkg, exe, _ in nodes:

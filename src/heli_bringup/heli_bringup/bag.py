@@ -14,15 +14,12 @@ DDS discovery reports it, which is what ``ros2 bag record`` records: history
 ``unknown``, depth 0, the publisher's reliability and durability, infinite durations
 ``{sec: 9223372036, nsec: 854775807}``, liveliness ``automatic``.
 
-The message definitions are read from ``share/<pkg>/msg/`` of the installed interface
-packages (the ROS wheels ship them), found through ``$AMENT_PREFIX_PATH`` and the
-Python environment's prefix.
+The message definitions and hashes come from heli_ros.interfaces (the installed interface
+packages, and the one held there: tf2_msgs/msg/TFMessage).
 """
 from __future__ import annotations
 
-import json
 import os
-import sys
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -30,13 +27,12 @@ from pathlib import Path
 import yaml
 from mcap.writer import CompressionType, Writer
 
-PRIMITIVES = {'bool', 'byte', 'char', 'float32', 'float64', 'int8', 'uint8', 'int16',
-              'uint16', 'int32', 'uint32', 'int64', 'uint64', 'string', 'wstring'}
-SEPARATOR = '=' * 80
+from heli_ros.interfaces import message_definition, type_hash
 
 
 class BagError(RuntimeError):
     """A bag cannot be written or read as asked."""
+
 
 
 class BagWriteError(BagError):
@@ -47,68 +43,6 @@ class BagWriteError(BagError):
 #: A recording's chunk is finished and written out at least this often, of the messages'
 #: time and of wall time [s]: a hard kill loses at most about that much of the flight.
 FLUSH_PERIOD_S = 1.0
-
-
-def _share_dirs() -> list[Path]:
-    dirs = [Path(p) / 'share'
-            for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
-    dirs.append(Path(sys.prefix) / 'share')
-    return dirs
-
-
-def _interface_file(pkg: str, name: str, ext: str) -> Path:
-    for d in _share_dirs():
-        f = d / pkg / 'msg' / f'{name}.{ext}'
-        if f.is_file():
-            return f
-    raise BagError(f'message definition {pkg}/msg/{name}.{ext} not found under '
-                   f'{", ".join(map(str, _share_dirs()))}')
-
-
-def _dependencies(pkg: str, text: str) -> list[str]:
-    """Complex field types of a .msg text, as 'pkg/Type', in order of appearance."""
-    deps = []
-    for line in text.splitlines():
-        line = line.split('#', 1)[0].strip()
-        if not line:
-            continue
-        parts = line.split(None, 1)
-        typ = parts[0]
-        if len(parts) > 1 and '=' in parts[1]:
-            continue  # a constant: always a primitive
-        base = typ.split('[', 1)[0].split('<=', 1)[0]
-        if base in PRIMITIVES:
-            continue
-        deps.append(base if '/' in base else f'{pkg}/{base}')
-    return deps
-
-
-def message_definition(type_name: str) -> str:
-    """The concatenated ros2msg definition of ``pkg/msg/Type``, as rosbag2 stores it."""
-    pkg, _, name = type_name.split('/')
-    text = _interface_file(pkg, name, 'msg').read_text()
-    out = [text.rstrip('\n')]
-    seen, todo = set(), _dependencies(pkg, text)
-    while todo:
-        dep = todo.pop(0)
-        if dep in seen:
-            continue
-        seen.add(dep)
-        dpkg, dname = dep.split('/')
-        dtext = _interface_file(dpkg, dname, 'msg').read_text()
-        out.append(f'{SEPARATOR}\nMSG: {dep}\n{dtext.rstrip(chr(10))}')
-        todo.extend(_dependencies(dpkg, dtext))
-    return '\n'.join(out) + '\n'
-
-
-def type_hash(type_name: str) -> str:
-    """The RIHS01 type hash of ``pkg/msg/Type`` from the installed .json."""
-    pkg, _, name = type_name.split('/')
-    data = json.loads(_interface_file(pkg, name, 'json').read_text())
-    for h in data['type_hashes']:
-        if h['type_name'] == type_name:
-            return h['hash_string']
-    raise BagError(f'no type hash for {type_name}')
 
 
 _INFINITE_NS = 9_223_372_036_854_775_807  # RMW_DURATION_INFINITE: {9223372036 s, 854775807 ns}

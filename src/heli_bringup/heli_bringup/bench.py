@@ -88,3 +88,35 @@ def realtime_benchmark(scenario: str = 'slalom', vehicle: str | None = None,
             out[f'{label}.pos_err_over_lockstep'] = float(np.round(
                 m['pos_err_max_m'] / ref['pos_err_max_m'], 3))
     return out
+
+
+def view_benchmark(scenario: str = 'slalom', repeat: int = 2,
+                   domain_id: int | None = None) -> dict:
+    """The lockstep graph (one process) without and with the live view attached (its own
+    process, as heli fly --view runs it, with a WebSocket client subscribed to every
+    channel), ``repeat`` runs each, alternating; the medians of the real-time factors and
+    their ratio, and the messages the client received per flight."""
+    import os
+
+    from heli_common.schema import load_node_parameters
+
+    from .view import Subscriber, view_process
+    domain_id = int(os.environ.get('ROS_DOMAIN_ID', '0')) if domain_id is None else domain_id
+    host = load_node_parameters('heli_view', 'default')['host']
+    port = load_node_parameters('heli_view', 'default')['port']
+    bare, viewed, received = [], [], []
+    for _ in range(repeat):
+        bare.append(run_graph(scenario, 'default', domain_id=domain_id)[1]['real_time_factor'])
+        with view_process(domain_id, port, host, scenario) as proc:
+            if proc is None:
+                raise RuntimeError('the live view did not start (said above)')
+            client = Subscriber(host, port)
+            viewed.append(run_graph(scenario, 'default',
+                                    domain_id=domain_id)[1]['real_time_factor'])
+            received.append(sum(client.close().values()))
+    out = {f'{scenario}_graph_real_time_factor': float(np.median(bare)),
+           f'{scenario}_graph_with_view_real_time_factor': float(np.median(viewed)),
+           'view_messages_received_per_flight': float(np.median(received))}
+    out['with_view_over_without'] = out[f'{scenario}_graph_with_view_real_time_factor'] / \
+        out[f'{scenario}_graph_real_time_factor']
+    return {k: float(np.round(v, 3)) for k, v in out.items()}

@@ -3,16 +3,19 @@
     heli sim SCENARIO [--preset paper|default|FILE] [--vehicle FILE] [--mapping-vehicle FILE]
              [--out DIR] [--json]
     heli fly SCENARIO [same options] [--processes] [--executor events|single] [--realtime]
+             [--view [--view-port N]]
     heli report RUN_DIR_OR_BAG [--out DIR] [--json]
     heli replay-controllers BAG [--preset P] [--tolerance RAD] [--json]
     heli record NEW_BAG [--duration S]
     heli bag recover DAMAGED_BAG NEW_BAG
-    heli play BAG [--rate R] [--topics T ...] [--start S] [--loop]
+    heli play BAG [--rate R] [--topics T ...] [--start S] [--loop] [--view [--port N]]
+    heli view [--port N] [--host H] [--scenario S]
+    heli layout [--out DIR] [--vehicle FILE]
     heli eval linearize|slalom|separation|migration|all|design|robustness|margins
               [--preset P] [--out DIR] [--json]
     heli params [NODE] [--preset P]
     heli trim VEHICLE_FILE [--speeds-kt V ...] [--yaml]
-    heli bench [--graph | --recording | --realtime [--vehicle FILE]] [--json]
+    heli bench [--graph | --recording | --realtime [--vehicle FILE] | --view] [--json]
 
 SCENARIO is a name in config/scenarios/ (hover, level, level_200kt, heading_step,
 slalom) or a path to a scenario file. Errors in the configuration or a diverging
@@ -149,11 +152,12 @@ def cmd_fly(args) -> int:
     _check_out(args.out)
     _stop_on_signals()
     bag_dir = args.out / 'bag' if args.out is not None else None
-    res, metrics, settings = run_graph(args.scenario, args.preset, args.vehicle,
-                                       args.mapping_vehicle, processes=args.processes,
-                                       executor=args.executor, duration_s=args.duration,
-                                       bag_dir=bag_dir, realtime=args.realtime,
-                                       sensing=args.sensing)
+    with _maybe_view(args):
+        res, metrics, settings = run_graph(args.scenario, args.preset, args.vehicle,
+                                           args.mapping_vehicle, processes=args.processes,
+                                           executor=args.executor, duration_s=args.duration,
+                                           bag_dir=bag_dir, realtime=args.realtime,
+                                           sensing=args.sensing)
     _faults_note(settings)
     if args.out is not None:
         write_metrics(args.out, settings, metrics,
@@ -167,6 +171,43 @@ def cmd_fly(args) -> int:
                f'{clock}, {where})',
                metrics, args.json)
     return _verdict_exit(metrics)
+
+
+def _maybe_view(args):
+    """heli fly --view: the live view's process around the flight (heli_bringup.view)."""
+    import contextlib
+    import os
+    if not args.view:
+        return contextlib.nullcontext()
+    from heli_common.schema import load_node_parameters
+
+    from .view import view_process
+    defaults = load_node_parameters('heli_view', 'default')
+    port = defaults['port'] if args.view_port is None else args.view_port
+    _check_number('--view-port', port, lo=1, hi=65535)
+    return view_process(int(os.environ.get('ROS_DOMAIN_ID', '0')), int(port), defaults['host'],
+                        args.scenario)
+
+
+def cmd_view(args) -> int:
+    from .view import serve
+    _check_number('--port', args.port, hi=65535)
+    _stop_on_signals()
+    counts = serve(port=args.port, host=args.host, scenario=args.scenario)
+    print('relayed: ' + ', '.join(f'{k} {v}' for k, v in sorted(counts.items())))
+    return 0
+
+
+def cmd_layout(args) -> int:
+    from .layouts import write_layouts
+    limits = None
+    if args.vehicle is not None:
+        from heli_analysis.settings import load_settings
+        plant = load_settings('hover', vehicle_file=args.vehicle).plant
+        limits = (plant.u_min, plant.u_max)
+    for f in write_layouts(args.out, limits):
+        print(f)
+    return 0
 
 
 def cmd_eval(args) -> int:
@@ -222,8 +263,20 @@ def cmd_replay_controllers(args) -> int:
 
 def cmd_play(args) -> int:
     from .replay import play
+    if args.view:
+        from .view import serve_bag
+        _check_number('--rate', args.rate, lo_open=True)
+        _stop_on_signals()
+        counts = serve_bag(args.bag, args.rate, args.topics, args.start, args.loop,
+                           args.host, args.port)
+        print('served: ' + ', '.join(f'{k} {v}' for k, v in sorted(counts.items())))
+        return 0
     counts = play(args.bag, args.rate, args.topics, args.start, args.loop)
     pacing = counts.pop('pacing_wall_s')
+    skipped = counts.pop('skipped')
+    if skipped:
+        print('not played (no Python message class here; heli play --view serves them): '
+              + ', '.join(f'{t} ({typ})' for t, typ in sorted(skipped.items())))
     print('played: ' + ', '.join(f'{k} {v}' for k, v in sorted(counts.items()))
           + f' in {sum(pacing):.2f} s')
     return 0
@@ -297,9 +350,10 @@ def cmd_trim(args) -> int:
 def cmd_bench(args) -> int:
     from heli_analysis.bench import benchmark
 
-    from .bench import graph_benchmark, realtime_benchmark, recording_benchmark
+    from .bench import graph_benchmark, realtime_benchmark, recording_benchmark, view_benchmark
     numbers = graph_benchmark() if args.graph else recording_benchmark() if args.recording \
-        else realtime_benchmark(vehicle=args.vehicle) if args.realtime else benchmark()
+        else realtime_benchmark(vehicle=args.vehicle) if args.realtime else \
+        view_benchmark() if args.view else benchmark()
     from heli_analysis.runs import format_metrics
     print(format_metrics(numbers))
     if args.json:
@@ -323,7 +377,26 @@ def main(argv: list[str] | None = None) -> int:
                    help='run the four nodes as separate OS processes (DDS on localhost)')
     p.add_argument('--executor', choices=('events', 'single'), default='events',
                    help='executor of the one-process graph (default: events)')
+    p.add_argument('--view', action='store_true',
+                   help='serve the flight live to Foxglove (the view node as its own process, '
+                        'ws://127.0.0.1:8765; lockstep flies faster than real time: add '
+                        '--realtime to watch it at its pace)')
+    p.add_argument('--view-port', type=int, default=None,
+                   help="the live view's port (default: heli.yaml's heli_view port)")
     p.set_defaults(func=cmd_fly)
+    p = sub.add_parser('view', help='serve the running graph on $ROS_DOMAIN_ID live to Foxglove '
+                                    '(a WebSocket server) until Ctrl-C')
+    p.add_argument('--port', type=int, default=None, help="default: heli.yaml's (8765); 0: any")
+    p.add_argument('--host', default=None, help="default: heli.yaml's (127.0.0.1)")
+    p.add_argument('--scenario', default=None,
+                   help="the scenario flown, for its gates (default: heli.yaml's)")
+    p.set_defaults(func=cmd_view)
+    p = sub.add_parser('layout', help='write the Foxglove layouts (live and bag, ideal and '
+                                      'estimated sensing) for a vehicle')
+    p.add_argument('--out', type=Path, default=Path('.'), help='directory (default: here)')
+    p.add_argument('--vehicle', default=None,
+                   help="vehicle file whose control limits the plots show (default: config)")
+    p.set_defaults(func=cmd_layout)
     p = sub.add_parser('report',
                        help='metrics, report.md and plots of a recorded run, from its bag')
     p.add_argument('run', type=Path, help='a run directory (with bag/) or a bag directory')
@@ -347,6 +420,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument('--topics', nargs='+', default=None, help='only these topics')
     p.add_argument('--start', type=float, default=0.0, help='start at this recorded time [s]')
     p.add_argument('--loop', action='store_true', help='play again and again')
+    p.add_argument('--view', action='store_true',
+                   help='serve the bag to Foxglove (a WebSocket server) instead of the ROS graph')
+    p.add_argument('--port', type=int, default=None, help="--view: default heli.yaml's (8765)")
+    p.add_argument('--host', default=None, help="--view: default heli.yaml's (127.0.0.1)")
     p.set_defaults(func=cmd_play)
     p = sub.add_parser('record', help='record a running graph (lockstep or real time) into a bag')
     p.add_argument('bag', type=Path, help='the new bag directory')
@@ -405,6 +482,9 @@ def main(argv: list[str] | None = None) -> int:
                    help='the slalom in lockstep and in real time (one process, four, four '
                         'started one by one): errors, saturation, gaps (about 4 minutes)')
     p.add_argument('--vehicle', default=None, help='the plant for --realtime (default: config)')
+    p.add_argument('--view', action='store_true',
+                   help='the lockstep graph without and with the live view and a client '
+                        'attached, two runs each (about 2 minutes)')
     p.add_argument('--json', action='store_true')
     p.set_defaults(func=cmd_bench)
     args = parser.parse_args(argv)

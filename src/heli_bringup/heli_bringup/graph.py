@@ -24,6 +24,7 @@ from heli_common.config import ConfigError, config_dir
 from heli_common.schema import AIR_DATA_MODES, SENSING_MODES
 from heli_ros import convert, topics
 from heli_traj.smoother import path_of
+from heli_view.node import SCENE_TOPICS, SceneEncoder
 
 from .bag import BagWriteError
 
@@ -129,20 +130,10 @@ class _Monitor:
 
     def __init__(self, context, bag=None, settings: Settings | None = None,
                  wait_for: dict | None = None, realtime: bool = False):
-        from diagnostic_msgs.msg import DiagnosticArray
-        from geometry_msgs.msg import (
-            AccelWithCovarianceStamped,
-            TwistWithCovarianceStamped,
-            Vector3Stamped,
-        )
-        from nav_msgs.msg import Odometry
         from rclpy.node import Node
         from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
         from rclpy.serialization import deserialize_message
-        from rosgraph_msgs.msg import Clock as ClockMsg
-        from sensor_msgs.msg import FluidPressure, Imu, JointState, MagneticField, NavSatFix
-        from std_msgs.msg import Header
-        from trajectory_msgs.msg import MultiDOFJointTrajectory
+        from rosidl_runtime_py.utilities import get_message
 
         from . import run_decoder as rd
         self.deserialize = deserialize_message
@@ -185,29 +176,18 @@ class _Monitor:
                          rd.Grid(rd.CONTROLS, -(-self.end_ns // r.fast_ns), r.fast_ns)):
                 self.grids[grid.kind.name] = grid
         self._keep = {g.kind.topic: g for g in self.grids.values()} or self.rows
-        self._offered = {
-            topics.STATE_TOPIC: (Odometry, topics.LOCKSTEP_QOS),
-            topics.PATH_TOPIC: (MultiDOFJointTrajectory, topics.LOCKSTEP_QOS),
-            topics.ATTITUDE_CMD_TOPIC: (JointState, topics.LOCKSTEP_QOS),
-            topics.CONTROLS_TOPIC: (JointState, topics.LOCKSTEP_QOS),
-            topics.ACTUATORS_TOPIC: (JointState, topics.LOCKSTEP_QOS),
-            topics.AIR_DATA_TOPIC: (Vector3Stamped, topics.LOCKSTEP_QOS),
-            topics.DIAGNOSTICS_TOPIC: (DiagnosticArray, topics.DIAGNOSTICS_QOS),
-            topics.CLOCK_TOPIC: (ClockMsg, topics.CLOCK_QOS),
-            topics.START_TOPIC: (Header, topics.START_QOS),
-            topics.TRUTH_TOPIC: (Odometry, topics.LOCKSTEP_QOS),
-            topics.IMU_TOPIC: (Imu, topics.LOCKSTEP_QOS),
-            topics.GNSS_FIX_TOPIC: (NavSatFix, topics.LOCKSTEP_QOS),
-            topics.GNSS_VELOCITY_TOPIC: (TwistWithCovarianceStamped, topics.LOCKSTEP_QOS),
-            topics.BARO_TOPIC: (FluidPressure, topics.LOCKSTEP_QOS),
-            topics.MAG_TOPIC: (MagneticField, topics.LOCKSTEP_QOS),
-            topics.NAV_ACCEL_TOPIC: (AccelWithCovarianceStamped, topics.LOCKSTEP_QOS)}
+        self._offered = {t: (get_message(n), q) for t, (n, q) in topics.GRAPH_TOPICS.items()}
         self._qos = lambda offered: QoSProfile(  # takes all a matched writer sends
             history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
             durability=offered.durability)
         self.subs = {}
         self.failure = None  # a BagWriteError met in a callback
         self.wait_for = dict(wait_for or {})
+        #: the 3D scene written into the bag (heli_view): drawn from the true states
+        self.scene = None if bag is None else SceneEncoder(
+            settings.scenario if settings is not None else None)
+        self._scene_static = False
+        self.drawn_topic = self.truth_topic
         if settings is not None and not realtime:
             del self._offered[topics.START_TOPIC]  # a lockstep flight has none
         if settings is not None and not estimated:  # an ideal flight has no sensors
@@ -277,7 +257,37 @@ class _Monitor:
                     self.failure = exc  # raised by poll(), outside the executor
             if grid is not None:
                 grid.take(m)
+            if self.scene is not None and self.failure is None and topic in (
+                    topics.TRUTH_TOPIC, topics.STATE_TOPIC, topics.PATH_TOPIC):
+                self._draw(topic, t, m)
         return cb
+
+    def _draw(self, topic: str, t: int, m) -> None:
+        """The scene's messages of a state or path into the bag. The true state draws the
+        aircraft: /heli/truth where the graph has it (estimated sensing; a recorder without
+        settings learns it from the first truth message), else /heli/state."""
+        if topic == topics.TRUTH_TOPIC:
+            self.drawn_topic = topic
+        try:
+            if topic == topics.PATH_TOPIC:
+                self.scene.on_path(t, convert.msg_to_horizon_arrays(m)[2])
+                return
+            if topic != self.drawn_topic:
+                return
+            out = self.scene.on_state(t, convert.msg_to_state(m)[1])
+        except convert.MessageError:
+            return  # a malformed message: the nodes report it, the scene skips it
+        if not self._scene_static:
+            self._scene_static = True
+            out += self.scene.static(t)
+        try:
+            for topic_out, t_out, data in out:
+                if topic_out not in self.bag.topics:
+                    typ, qos = SCENE_TOPICS[topic_out]
+                    self.bag.add_topic(topic_out, typ, qos)
+                self.bag.write(topic_out, t_out, data)
+        except BagWriteError as exc:
+            self.failure = exc
 
     @property
     def state_count(self) -> int:

@@ -174,7 +174,8 @@ def play(bag: Path, rate: float = 1.0, topics=None, start_s: float = 0.0, loop: 
          domain_id: int | None = None, max_loops: int | None = None,
          wait_for_subscribers_s: float = 5.0) -> dict:
     """Republish a bag with /clock at the recorded pace times ``rate``; returns counts per
-    topic and ``pacing_wall_s`` (first to last message, per loop).
+    topic, ``pacing_wall_s`` (first to last message, per loop) and ``skipped`` ({topic:
+    type} not played: a type without a Python class here, as tf2_msgs/msg/TFMessage).
 
     Before the first message it waits up to wait_for_subscribers_s for a subscriber on
     every played topic, and at the end for them to take the last messages. The topics
@@ -208,17 +209,20 @@ def play(bag: Path, rate: float = 1.0, topics=None, start_s: float = 0.0, loop: 
     ex.add_node(node)
     counts: dict[str, int] = {}
     try:
-        import importlib
-        pubs = {}
+        from rosidl_runtime_py.utilities import get_message
+        pubs, skipped = {}, {}
         for t, typ in types.items():
             if t == '/clock':
                 continue
-            pkg, _, name = typ.split('/')
-            cls = getattr(importlib.import_module(f'{pkg}.msg'), name)
+            try:
+                cls = get_message(typ)
+            except (AttributeError, ModuleNotFoundError, ValueError):
+                skipped[t] = typ  # (tf2_msgs: not on PyPI; heli play --view serves it)
+                continue
             qos = tp.DIAGNOSTICS_QOS if t == tp.DIAGNOSTICS_TOPIC else tp.LOCKSTEP_QOS
             pubs[t] = node.create_publisher(cls, t, qos)
         clock = node.create_publisher(ClockMsg, '/clock', tp.CLOCK_QOS)
-        events = sorted((t, topic, b) for topic, msgs in raw.items() if topic != '/clock'
+        events = sorted((t, topic, b) for topic, msgs in raw.items() if topic in pubs
                         for t, b in msgs if t >= start_s * 1e9)
         if not events:
             raise BagError(f'{bag}: nothing to play after {start_s} s')
@@ -247,4 +251,5 @@ def play(bag: Path, rate: float = 1.0, topics=None, start_s: float = 0.0, loop: 
     finally:
         teardown(ex, [node], ctx)
     counts['pacing_wall_s'] = pacing  # wall time from the first to the last message, per loop
+    counts['skipped'] = skipped
     return counts

@@ -282,6 +282,8 @@ def _report(run: RecordedRun, bag: Path, out: Path) -> dict:
         plots.estimate_figure(run.t, errors(run.x, run.x_est), run.sigma_est).savefig(
             out / 'estimate.png', dpi=110)
         figures += ['![estimate](estimate.png)', '']
+    if _scene_figure(bag, out, run.custom):
+        figures += ['![scene](scene.png)', '']
     plots.pyplot().close('all')
     lines = [f'# Run report: {run.custom.get("scenario", "?")} '
              f'({run.custom.get("preset", "?")} preset, '
@@ -298,3 +300,51 @@ def _report(run: RecordedRun, bag: Path, out: Path) -> dict:
              *figures]
     (out / 'report.md').write_text('\n'.join(lines))
     return m
+
+
+def _scene_figure(bag: Path, out: Path, custom: dict) -> bool:
+    """scene.png: the recorded 3D scene (/heli/scene/markers, as a viewer shows it) at the
+    end, and a close-up of the helicopter when it banked most. False (no figure) for a bag
+    recorded before the scene was."""
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    from heli_analysis import plots
+    from heli_view.scene import Shape
+    kinds = {1: 'cube', 2: 'sphere', 3: 'cylinder', 4: 'line_strip'}
+    latest: dict[tuple, Shape] = {}  # (ns, id) -> the last shape
+    banked, worst = None, -1.0  # the helicopter's parts when it banked most, the bank
+    with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
+        conns = [c for c in r.connections if c.topic == topics.SCENE_TOPIC]
+        if not conns:
+            return False
+        for c, _, raw in r.messages(connections=conns):
+            parts = []
+            for mk in r.deserialize(raw, c.msgtype).markers:
+                o, p, sc, col = mk.pose.orientation, mk.pose.position, mk.scale, mk.color
+                s = Shape(mk.ns, mk.id, kinds[mk.type], np.array([p.x, p.y, p.z]),
+                          np.array([o.x, o.y, o.z, o.w]), (sc.x, sc.y, sc.z),
+                          (col.r, col.g, col.b, col.a),
+                          np.array([[q.x, q.y, q.z] for q in mk.points]) if mk.points else None)
+                latest[(mk.ns, mk.id)] = s
+                if mk.ns == 'helicopter':
+                    parts.append(s)
+            if parts:  # the fuselage (part 0): its ROS roll
+                x, y, z, w = parts[0].orientation
+                bank = abs(math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)))
+                if bank > worst:
+                    banked, worst = parts, bank
+    if banked is None:
+        return False
+    lo, hi = plots.close_up_box(banked)
+    close = list(banked)
+    for s in latest.values():
+        if s.kind == 'line_strip':
+            inside = np.all((s.points >= lo) & (s.points <= hi), axis=1)
+            if inside.sum() >= 2:
+                close.append(Shape(s.ns, s.id, s.kind, s.position, s.orientation, s.scale,
+                                   s.color, s.points[inside]))
+    title = (f'{custom.get("scenario", "?")}: the recorded scene (ENU map); close-up at the '
+             f'largest bank, {math.degrees(worst):.1f} deg')
+    plots.scene_figure(list(latest.values()), close, title).savefig(out / 'scene.png', dpi=110)
+    return True

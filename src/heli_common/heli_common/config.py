@@ -164,7 +164,7 @@ def load_yaml(path: str | os.PathLike) -> Any:
 #: The top-level keys a parameter file of the project may have: the graph's nodes and
 #: ROS's wildcard (a typo in a node's name would otherwise be ignored by every node).
 GRAPH_NODES = ('/**', 'heli_traj', 'heli_slow_ctrl', 'heli_fast_ctrl', 'heli_plant',
-               'heli_nav')
+               'heli_nav', 'heli_view')
 
 
 def check_top_level(path: str, data: Any) -> None:

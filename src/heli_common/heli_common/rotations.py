@@ -95,3 +95,51 @@ def ned_to_enu(v_N: np.ndarray) -> np.ndarray:
     """Vector components NED -> ENU (REP 103 world frame): (n, e, d) -> (e, n, -d)."""
     v = np.asarray(v_N, dtype=float)
     return np.array([v[1], v[0], -v[2]])
+
+
+#: ROS's conventions (REP 103): an ENU world and an FLU body. R_ENU_NED takes NED components
+#: to ENU (swap north and east, negate down); R_FRD_FLU takes FLU components to FRD (and
+#: back: negate y and z). Both are their own inverse.
+R_ENU_NED = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+R_FRD_FLU = np.diag([1.0, -1.0, -1.0])
+
+
+def quaternion_from_matrix(R: np.ndarray) -> np.ndarray:
+    """The unit quaternion (x, y, z, w), w >= 0, of a rotation matrix R (3, 3) (Shepperd's
+    method: the largest of the four squared components first, so no division by a small
+    number)."""
+    R = np.asarray(R, dtype=float)
+    tr = np.trace(R)
+    diag = np.diag(R)
+    k = int(np.argmax(np.append(diag, tr)))
+    if k == 3:
+        w = 0.5 * math.sqrt(1.0 + tr)
+        q = np.array([(R[2, 1] - R[1, 2]) / (4 * w), (R[0, 2] - R[2, 0]) / (4 * w),
+                      (R[1, 0] - R[0, 1]) / (4 * w), w])
+    else:
+        i, j, m = k, (k + 1) % 3, (k + 2) % 3
+        v = np.zeros(3)
+        v[i] = 0.5 * math.sqrt(1.0 + R[i, i] - R[j, j] - R[m, m])
+        s = 4 * v[i]
+        v[j] = (R[j, i] + R[i, j]) / s
+        v[m] = (R[m, i] + R[i, m]) / s
+        q = np.append(v, (R[m, j] - R[j, m]) / s)
+    return q if q[3] >= 0 else -q
+
+
+def enu_flu_pose(p_N, phi: float, theta: float, psi: float) -> tuple[np.ndarray, np.ndarray]:
+    """The pose of the FLU body in the ENU world (REP 103/105: ``base_link`` in ``map``)
+    from the NED position p_N [m; NED] and the 3-2-1 Euler angles of FRD in NED [rad].
+
+    Returns (position [m; ENU], quaternion (x, y, z, w) of the rotation FLU -> ENU). In
+    angles: ROS roll = phi, ROS pitch = -theta, ROS yaw = pi/2 - psi (tests/unit)."""
+    R = R_ENU_NED @ L_BI(phi, theta, psi).T @ R_FRD_FLU
+    return ned_to_enu(p_N), quaternion_from_matrix(R)
+
+
+def matrix_from_quaternion(q) -> np.ndarray:
+    """The rotation matrix (3, 3) of a unit quaternion (x, y, z, w)."""
+    x, y, z, w = (float(v) for v in q)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])

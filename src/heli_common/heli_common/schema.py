@@ -38,7 +38,10 @@ GAIN_MODES = ('gains', 'poles', 'damping')
 #: plant), ``estimated`` the navigation filter's estimate from the simulated sensors
 #: (/heli/state from heli_nav; the truth on /heli/truth).
 SENSING_MODES = ('ideal', 'estimated')
-NODES = ('heli_traj', 'heli_slow_ctrl', 'heli_fast_ctrl', 'heli_plant', 'heli_nav')
+#: The flight's nodes, and every node with parameters here (the live view too: heli_view
+#: watches the flight and changes nothing in it).
+FLIGHT_NODES = ('heli_traj', 'heli_slow_ctrl', 'heli_fast_ctrl', 'heli_plant', 'heli_nav')
+NODES = FLIGHT_NODES + ('heli_view',)
 CONTROLLERS = ('heli_slow_ctrl', 'heli_fast_ctrl')
 #: Where a default is written: the shared block or the node's block of heli.yaml, or
 #: the node's block of the preset.
@@ -126,7 +129,7 @@ class Param:
             raise fail(f'must be <= {self.hi:g}, got {v!r}')
 
 
-_ALL = NODES
+_ALL = FLIGHT_NODES
 _VEHICLE_USERS = ('heli_plant',) + CONTROLLERS
 
 
@@ -179,7 +182,8 @@ PARAMS: tuple[Param, ...] = tuple([
           'before going on without it', _ALL, SHARED, lo=0.0, lo_open=True, hi=3600.0),
     Param('scenario', 'string', '-', 'scenario flown: a name in config/scenarios or a '
           '.yaml file (the trajectory flies its path, the plant starts trimmed on it, the '
-          'controllers know its steady wind)', _ALL, SHARED, read_only=True),
+          'controllers know its steady wind; the live view draws its gates)',
+          _ALL + ('heli_view',), SHARED, read_only=True),
     Param('vehicle_file', 'string', 'path', 'vehicle of the simulated plant (and the '
           "controllers' mapping unless mapping_vehicle_file), relative to config/",
           _VEHICLE_USERS, SHARED, read_only=True),
@@ -207,6 +211,13 @@ PARAMS: tuple[Param, ...] = tuple([
     Param('accel_filter_hz', 'double', 'Hz', 'cut-off of the low-pass (2nd order) of the '
           'published angular acceleration and specific force', ('heli_nav',), NODE, lo=0.1,
           hi=1000.0, read_only=True),
+    Param('port', 'int', '-', 'TCP port of the Foxglove WebSocket server (0: any free port, '
+          'logged)', ('heli_view',), NODE, lo=0, hi=65535, read_only=True),
+    Param('host', 'string', '-', 'address the server listens on (127.0.0.1: this machine '
+          'only; 0.0.0.0: every interface)', ('heli_view',), NODE, read_only=True),
+    Param('scene_hz', 'double', 'Hz', "the helicopter model's updates in the scene markers "
+          '(the transforms follow every state; the tracks every second)', ('heli_view',), NODE,
+          lo=0.1, hi=1000.0, read_only=True),
     *_gains('heli_slow_ctrl', 'slow (position) loop'),
     Param('accel_feedforward', 'bool', '-', 'feed the path acceleration forward into U',
           _SLOW, PRESET),
@@ -374,6 +385,7 @@ RULES: dict[str, tuple[Callable[[dict, str], None], ...]] = {
     'heli_slow_ctrl': (_rule_rates, _rule_blend, _rule_feedforward, _rule_integral,
                        _rule_priority, _rule_gains, _rule_sampled),
     'heli_fast_ctrl': (_rule_rates, _rule_gains, _rule_sampled),
+    'heli_view': (),
 }
 
 
@@ -501,14 +513,15 @@ def markdown_tables() -> str:
          lambda p: p.home == PRESET),
     )
     short = {'heli_traj': 'traj', 'heli_slow_ctrl': 'slow', 'heli_fast_ctrl': 'fast',
-             'heli_plant': 'plant', 'heli_nav': 'nav'}
+             'heli_plant': 'plant', 'heli_nav': 'nav', 'heli_view': 'view'}
     for title, keep in groups:
         out += [f'{title}:', '', '| parameter | type | unit | range | nodes | description |',
                 '|---|---|---|---|---|---|']
         for p in PARAMS:
             if keep(p):
-                nodes = 'all' if set(p.nodes) == set(NODES) else ', '.join(
-                    short[n] for n in p.nodes)
+                rest = [short[n] for n in p.nodes if n not in FLIGHT_NODES]
+                nodes = ', '.join(['all'] + rest) if set(FLIGHT_NODES) <= set(p.nodes) \
+                    else ', '.join(short[n] for n in p.nodes)
                 ro = ' (read-only)' if p.read_only else ''
                 out.append(f'| `{p.name}` | {p.kind} | {p.unit} | {p.range_text()} | '
                            f'{nodes} | {p.description}{ro} |')

@@ -79,7 +79,7 @@ def compatible(offered: QoSProfile, requested: QoSProfile) -> bool:
 #: record`` (heli_monitor), ``ros2 bag record`` (rosbag2_recorder). Hidden nodes (a leading
 #: underscore: ros2cli's ``ros2 topic echo`` and daemon, and a reader whose node the graph
 #: does not know yet, ``_NODE_NAME_UNKNOWN_``) are observers too.
-OBSERVERS = ('heli_monitor', 'rosbag2_recorder')
+OBSERVERS = ('heli_monitor', 'rosbag2_recorder', 'heli_view')
 
 
 def is_observer(node_name: str) -> bool:

@@ -103,6 +103,18 @@ CLOCK_TOPIC = '/clock'
 #: then (path time 0); lockstep starts at sim time 0 and has no start message.
 START_TOPIC = '/heli/start'
 
+#: The 3D scene (heli_view: the live view and the bags, not published by the flight's
+#: nodes): the transform tree in ROS's conventions (REP 103/105), ENU ``map`` with the FLU
+#: body ``base_link`` under it, and the NED/FRD frames of the messages as fixed children:
+#: map -> map_ned and base_link -> base_link_frd on /tf_static, map -> base_link on /tf
+#: (tf2_msgs/msg/TFMessage); markers (visualization_msgs/msg/MarkerArray) in ``map``.
+TF_TOPIC = '/tf'
+TF_STATIC_TOPIC = '/tf_static'
+SCENE_TOPIC = '/heli/scene/markers'
+ENU_FRAME = 'map'
+FLU_FRAME = 'base_link'
+TF_TYPE = 'tf2_msgs/msg/TFMessage'
+
 #: Node topics: reliable and volatile, with a deep writer history. Lockstep must not lose a
 #: sample: a matched reliable reader that lags (a monitor, a recorder in another process)
 #: keeps getting every sample as long as it is less than LOCKSTEP_DEPTH samples (50 s of
@@ -127,3 +139,24 @@ DIAGNOSTICS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50,
 #: /heli/start: reliable, transient-local, the one message kept: a node that joins a
 #: running flight (a restarted trajectory node, ``ros2 topic echo``) gets the start time.
 START_QOS = CLOCK_QOS
+
+#: Every topic of the graph: {topic: (type 'pkg/msg/Type', the QoS its publishers offer)}
+#: (what the runner's monitor, the recorder and the live view subscribe to).
+GRAPH_TOPICS = {
+    STATE_TOPIC: ('nav_msgs/msg/Odometry', LOCKSTEP_QOS),
+    PATH_TOPIC: ('trajectory_msgs/msg/MultiDOFJointTrajectory', LOCKSTEP_QOS),
+    ATTITUDE_CMD_TOPIC: ('sensor_msgs/msg/JointState', LOCKSTEP_QOS),
+    CONTROLS_TOPIC: ('sensor_msgs/msg/JointState', LOCKSTEP_QOS),
+    ACTUATORS_TOPIC: ('sensor_msgs/msg/JointState', LOCKSTEP_QOS),
+    AIR_DATA_TOPIC: ('geometry_msgs/msg/Vector3Stamped', LOCKSTEP_QOS),
+    DIAGNOSTICS_TOPIC: ('diagnostic_msgs/msg/DiagnosticArray', DIAGNOSTICS_QOS),
+    CLOCK_TOPIC: ('rosgraph_msgs/msg/Clock', CLOCK_QOS),
+    START_TOPIC: ('std_msgs/msg/Header', START_QOS),
+    TRUTH_TOPIC: ('nav_msgs/msg/Odometry', LOCKSTEP_QOS),
+    IMU_TOPIC: ('sensor_msgs/msg/Imu', LOCKSTEP_QOS),
+    GNSS_FIX_TOPIC: ('sensor_msgs/msg/NavSatFix', LOCKSTEP_QOS),
+    GNSS_VELOCITY_TOPIC: ('geometry_msgs/msg/TwistWithCovarianceStamped', LOCKSTEP_QOS),
+    BARO_TOPIC: ('sensor_msgs/msg/FluidPressure', LOCKSTEP_QOS),
+    MAG_TOPIC: ('sensor_msgs/msg/MagneticField', LOCKSTEP_QOS),
+    NAV_ACCEL_TOPIC: ('geometry_msgs/msg/AccelWithCovarianceStamped', LOCKSTEP_QOS),
+}

@@ -1,0 +1,20 @@
+from setuptools import find_packages, setup
+
+package_name = 'heli_view'
+
+setup(
+    name=package_name,
+    version='0.2.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['numpy', 'foxglove-sdk', 'mcap-ros2-support', 'heli_common', 'heli_ros'],
+    zip_safe=True,
+    maintainer='heli-fc developers',
+    maintainer_email='dev@heli-fc.invalid',
+    description=open('package.xml').read().split('<description>')[1].split('</description>')[0],
+    license='Apache-2.0',
+    entry_points={'console_scripts': ['view_node = heli_view.node:main']},
+)
