@@ -40,4 +40,5 @@ heli_view:
   ros__parameters:
     port: 8765                   # Foxglove WebSocket server (0: any free port)
     host: 127.0.0.1              # this machine only (0.0.0.0: every interface)
+    relay_hz: 50.0               # the latest message of each topic, this often [Hz]; 0: every one
     scene_hz: 20.0               # helicopter model updates in the scene markers [Hz]

@@ -34,8 +34,7 @@ from heli_ros import convert, topics  # noqa: E402
 
 #: the committed layouts: the checkout's, whichever configuration directory is in use
 COMMITTED = Path(__file__).resolve().parents[2] / 'config' / 'foxglove'
-REGENERATE = ('.venv/bin/python -c "from heli_bringup.layouts import write_layouts; '
-              "write_layouts('config/foxglove')\"")
+REGENERATE = '.venv/bin/heli layout --out config/foxglove'
 #: the panel types these tests know how to check (a new one must be taught to them)
 PANEL_TYPES = {'Plot', 'StateTransitions', 'ThreeDee', 'DiagnosticsDetail', 'DiagnosticsSummary'}
 SERIES_PANELS = ('Plot', 'StateTransitions')
@@ -163,7 +162,10 @@ def _number(msgs, expr: str) -> list[float]:
 
 # -- the files -----------------------------------------------------------------------------
 def test_the_committed_layouts_are_what_the_generator_writes(tmp_path):
-    written = layouts.write_layouts(tmp_path)
+    """What ``heli layout`` writes (the command line, as a user regenerates them)."""
+    from heli_bringup.cli import main
+    assert main(['layout', '--out', str(tmp_path)]) == 0
+    written = sorted(tmp_path.glob('*.json'))
     hint = f'regenerate them from the repository root: {REGENERATE}'
     assert sorted(p.name for p in COMMITTED.glob('*.json')) == sorted(p.name for p in written), \
         f'config/foxglove holds other layouts than the generator writes; {hint}'

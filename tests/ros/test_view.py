@@ -70,8 +70,8 @@ class View:
         self.thread.start()
 
     def _spin(self):
-        while not self.stop.is_set():
-            self.ex.spin_once(timeout_sec=0.02)
+        from heli_view.node import spin
+        spin(self.node, self.ex, self.stop.is_set)  # (as the node's main runs it)
 
     def close(self):
         from heli_bringup.graph import teardown
@@ -108,12 +108,13 @@ def _values(m):
 
 @pytest.fixture(scope='module')
 def watched(tmp_path_factory):
-    """An estimated hover on the rotor plant through the graph with the view attached and
-    two clients: one stays, one leaves after 300 messages; the flight recorded."""
+    """An estimated hover on the rotor plant through the graph with the view attached
+    (relaying every message: relay_hz 0) and two clients: one stays, one leaves after 300
+    messages; the flight recorded."""
     from heli_bringup.graph import run_graph
     from heli_common.config import config_dir
     dom = fresh_domain()
-    view = View(dom, 'scenario:=hover')
+    view = View(dom, 'scenario:=hover', 'relay_hz:=0.0')
     stays = Client(view.node.relay.port)
     leaves = Client(view.node.relay.port, stop_after=300)
     time.sleep(1.0)  # the clients have the channels and are subscribed
@@ -187,6 +188,30 @@ def test_the_view_does_not_change_the_flight(watched):
     assert metrics['pos_err_max_m'] == watched['metrics']['pos_err_max_m']
 
 
+def test_a_sampling_view_does_not_change_a_lockstep_flight_and_its_time_runs_forward():
+    """The default view (relay_hz 50: best-effort readers of depth 1, one message per topic
+    and period) with a client, on a lockstep flight: the same states as without it, the
+    server's time never going back, at most about one state per period relayed."""
+    from heli_bringup.graph import run_graph
+    dom = fresh_domain()
+    view = View(dom, 'scenario:=hover_reposition')
+    client = Client(view.node.relay.port)
+    time.sleep(1.0)
+    try:
+        t0 = time.monotonic()
+        res, _, _ = run_graph('hover_reposition', duration_s=4.0, domain_id=dom)
+        wall = time.monotonic() - t0
+        time.sleep(1.0)
+    finally:
+        client.close()
+        view.close()
+    alone, _, _ = run_graph('hover_reposition', duration_s=4.0, domain_id=fresh_domain())
+    np.testing.assert_array_equal(res.x, alone.x)
+    assert client.times and all(b >= a for a, b in zip(client.times, client.times[1:]))
+    states = client.counts[topics.STATE_TOPIC]
+    assert 0 < states <= 50 * (wall + 2.0) < 801, (states, wall)  # 801 states were flown
+
+
 def test_the_scene_messages_hold_the_aircraft_in_ros_frames(watched):
     """/tf's map -> base_link is the truth's pose converted (REP 103), the markers are in
     map, the helicopter where /tf puts the aircraft."""
@@ -206,9 +231,11 @@ def test_the_scene_messages_hold_the_aircraft_in_ros_frames(watched):
                                    pos, atol=1e-12)
         np.testing.assert_allclose([got.rotation.x, got.rotation.y, got.rotation.z,
                                     got.rotation.w], rot, atol=1e-9)
-    (static,) = recorded[topics.TF_STATIC_TOPIC].values()
-    assert {(s.header.frame_id, s.child_frame_id) for s in static.transforms} == {
-        ('map', 'map_ned'), ('base_link', 'base_link_frd')}
+    statics = recorded[topics.TF_STATIC_TOPIC]
+    assert sorted(statics) == [k * 1_000_000_000 for k in range(12)]  # 0, 1, .., 11 s
+    for static in statics.values():
+        assert {(s.header.frame_id, s.child_frame_id) for s in static.transforms} == {
+            ('map', 'map_ned'), ('base_link', 'base_link_frd')}
     arrays = list(recorded[topics.SCENE_TOPIC].values())
     namespaces = {mk.ns for a in arrays for mk in a.markers}
     assert namespaces == {'helicopter', 'commanded', 'horizon', 'flown'}  # no gates: hover
@@ -288,8 +315,8 @@ def test_heli_fly_view_with_its_port_in_use_flies_without_it(tmp_path):
 
 
 def test_heli_fly_view_serves_the_flight(tmp_path):
-    """The view as its own process around a flight (as a user runs it): a client that
-    connects while it flies gets the state."""
+    """The view as its own process around a real-time flight (as a user runs it): a
+    client that connects while it flies gets the state, sampled."""
     import os
     port = free_port()
     env = dict(os.environ, ROS_DOMAIN_ID=str(fresh_domain()))
@@ -305,11 +332,13 @@ def test_heli_fly_view_serves_the_flight(tmp_path):
             except ConnectionError:
                 time.sleep(0.2)
         assert client is not None, 'the view never listened'
-        while topics.STATE_TOPIC not in client.messages and time.monotonic() < t_end:
-            time.sleep(0.2)
-        client.close()
-        assert decoded(client, topics.STATE_TOPIC)[0][1].header.frame_id == 'map_ned'
         out, err = proc.communicate(timeout=90)
+        client.close()
+        states = decoded(client, topics.STATE_TOPIC)
+        assert states[0][1].header.frame_id == 'map_ned'
+        # sampled at relay_hz (50 Hz by default) of the 200 Hz states, in their order
+        assert 0 < len(states) <= 1.3 * 50 * 11.5, len(states)
+        assert all(b[0] > a[0] for a, b in zip(states, states[1:]))
     finally:
         if proc.poll() is None:
             proc.kill()

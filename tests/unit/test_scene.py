@@ -2,6 +2,7 @@
 against hand-worked poses and in angles, the transform tree consistent with the messages'
 own frames, the scene's shapes and tracks, and the message definitions and type hashes
 (the installed ones reproduced, the one held here against an independent implementation)."""
+import dataclasses
 import glob
 import json
 import math
@@ -14,7 +15,6 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from heli_common.rotations import (
-    L_BI,
     R_ENU_NED,
     R_FRD_FLU,
     enu_flu_pose,
@@ -24,6 +24,9 @@ from heli_common.rotations import (
 from heli_common.rotations import matrix_from_quaternion as matrix
 from heli_common.scenario import load_scenario, scenario_path
 from heli_view.scene import HELICOPTER, STATIC_TRANSFORMS, Scene, gates_of
+
+pytest.importorskip('rclpy')
+from heli_ros.convert import quaternion_from_euler  # noqa: E402
 
 S = math.sin
 C = math.cos
@@ -73,7 +76,9 @@ def test_the_tree_puts_the_messages_pose_where_the_ros_pose_is(phi, theta, psi):
     assert (map_ned.parent, map_ned.child, base_frd.parent, base_frd.child) == (
         'map', 'map_ned', 'base_link', 'base_link_frd')
     _, q = enu_flu_pose(np.zeros(3), phi, theta, psi)
-    chain = matrix(map_ned.rotation) @ L_BI(phi, theta, psi).T @ matrix(base_frd.rotation).T
+    o = quaternion_from_euler(phi, theta, psi)  # the Odometry's orientation, as published
+    chain = matrix(map_ned.rotation) @ matrix((o.x, o.y, o.z, o.w)) @ \
+        matrix(base_frd.rotation).T
     np.testing.assert_allclose(chain, matrix(q), atol=1e-12)
     np.testing.assert_allclose(matrix(map_ned.rotation), R_ENU_NED, atol=1e-15)
     np.testing.assert_allclose(matrix(base_frd.rotation), R_FRD_FLU, atol=1e-15)
@@ -111,15 +116,17 @@ def test_the_helicopter_turns_and_moves_with_the_body():
     np.testing.assert_allclose(boom.orientation, tr.rotation, atol=1e-12)
 
 
-def test_tracks_are_in_enu_and_bounded():
+def test_tracks_are_in_enu_and_bounded_and_evenly_coarser():
     scene = Scene(track_period_s=0.1, max_points=100)
-    for k in range(1001):  # 100 s at 10 Hz: 1001 points kept, halved past 100
+    for k in range(1001):  # 100 s at 10 Hz: halved past 100 points, half as often on
         scene.add_state(k * 100_000_000, [k * 1.0, 0.0, -10.0], 0.0, 0.0, 0.0)
         scene.add_path(k * 100_000_000, np.array([[k * 1.0, 2.0, -10.0], [k + 1.0, 2.0, -10.0]]))
     shapes = {s.ns: s for s in scene.shapes()}
     flown = shapes['flown'].points
     assert 50 <= len(flown) <= 100
-    np.testing.assert_allclose(flown[0], [0.0, 0.0, 10.0])  # the whole flight, coarser
+    np.testing.assert_allclose(flown[0], [0.0, 0.0, 10.0])  # the whole flight, coarser ...
+    gaps = np.diff(flown[:, 1])
+    assert gaps.max() <= 2 * gaps.min()  # ... evenly: the start no coarser than the end
     assert np.all(flown[:, 1] >= 0) and np.all(np.diff(flown[:, 1]) > 0)  # north is y
     np.testing.assert_allclose(shapes['commanded'].points[:, 0], 2.0)  # east is x
     np.testing.assert_allclose(shapes['horizon'].points,
@@ -138,6 +145,11 @@ def test_the_slaloms_gates_are_its_four_turn_points_on_the_ground():
     np.testing.assert_allclose(g[:, 1], [15.24, -15.24, 15.24, -15.24])
     np.testing.assert_allclose(g[:, 0], [152.4, 304.8, 457.2, 609.6])
     assert len(gates_of(load_scenario(scenario_path('hover')))) == 0
+    # the same course flown east: the same four gates, turned
+    c, s_ = 0.0, 1.0
+    east = dataclasses.replace(slalom, waypoints_N=tuple(
+        (c * n - s_ * e, s_ * n + c * e, d) for n, e, d in slalom.waypoints_N))
+    np.testing.assert_allclose(gates_of(east)[:, 0], [-15.24, 15.24, -15.24, 15.24], atol=1e-9)
     assert len(gates_of(None)) == 0
     pylons = [s for s in Scene(slalom).shapes() if s.ns == 'gates']
     assert len(pylons) == 4

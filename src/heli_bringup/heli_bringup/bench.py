@@ -90,33 +90,84 @@ def realtime_benchmark(scenario: str = 'slalom', vehicle: str | None = None,
     return out
 
 
+#: the benchmark's Foxglove client, a process of its own (as Foxglove is): subscribed to
+#: everything until its stdin closes, then prints the messages it received
+_CLIENT = """
+import sys
+from heli_bringup.view import Subscriber
+c = Subscriber(sys.argv[1], int(sys.argv[2]))
+print('connected', flush=True)
+sys.stdin.read()
+print(sum(c.close().values()), flush=True)
+"""
+
+
+#: a reader of every graph topic that never takes a sample (best-effort, depth 1): what any
+#: subscriber in another process costs the graph's writers, whatever it does
+_IDLE_READER = """
+import sys, time, rclpy
+from rclpy.qos import QoSProfile, HistoryPolicy, ReliabilityPolicy
+from rosidl_runtime_py.utilities import get_message
+from heli_ros import topics
+rclpy.init()
+node = rclpy.create_node('heli_monitor')
+for t, (typ, q) in topics.GRAPH_TOPICS.items():
+    node.create_subscription(get_message(typ), t, lambda d: None, QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT),
+        raw=True)
+print('ready', flush=True)
+sys.stdin.read()
+"""
+
+
 def view_benchmark(scenario: str = 'slalom', repeat: int = 2,
                    domain_id: int | None = None) -> dict:
     """The lockstep graph (one process) without and with the live view attached (its own
-    process, as heli fly --view runs it, with a WebSocket client subscribed to every
-    channel), ``repeat`` runs each, alternating; the medians of the real-time factors and
-    their ratio, and the messages the client received per flight."""
+    process, as heli fly --view runs it) with a WebSocket client subscribed to every
+    channel (a third process, as Foxglove would be), and with an idle reader of every
+    topic in another process instead (what any remote subscriber costs the writers),
+    ``repeat`` runs each, alternating; the medians of the real-time factors, their ratios,
+    and the messages the client received per flight (2 cores: the graph, the view and the
+    client share them)."""
     import os
+    import subprocess
+    import sys
+    import time
 
     from heli_common.schema import load_node_parameters
 
-    from .view import Subscriber, view_process
+    from .view import view_process
     domain_id = int(os.environ.get('ROS_DOMAIN_ID', '0')) if domain_id is None else domain_id
     host = load_node_parameters('heli_view', 'default')['host']
     port = load_node_parameters('heli_view', 'default')['port']
-    bare, viewed, received = [], [], []
+    bare, viewed, idle, received = [], [], [], []
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     for _ in range(repeat):
         bare.append(run_graph(scenario, 'default', domain_id=domain_id)[1]['real_time_factor'])
+        reader = subprocess.Popen([sys.executable, '-c', _IDLE_READER], env=env,
+                                  stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        reader.stdout.readline()
+        time.sleep(1.0)  # discovered
+        idle.append(run_graph(scenario, 'default', domain_id=domain_id)[1]['real_time_factor'])
+        reader.communicate('', timeout=30)
         with view_process(domain_id, port, host, scenario) as proc:
             if proc is None:
                 raise RuntimeError('the live view did not start (said above)')
-            client = Subscriber(host, port)
+            client = subprocess.Popen([sys.executable, '-c', _CLIENT, host, str(port)],
+                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+            if client.stdout.readline().strip() != 'connected':
+                raise RuntimeError('the benchmark client could not connect to the view')
             viewed.append(run_graph(scenario, 'default',
                                     domain_id=domain_id)[1]['real_time_factor'])
-            received.append(sum(client.close().values()))
+            out, _ = client.communicate('', timeout=60)
+            received.append(int(out.split()[-1]))
     out = {f'{scenario}_graph_real_time_factor': float(np.median(bare)),
            f'{scenario}_graph_with_view_real_time_factor': float(np.median(viewed)),
+           f'{scenario}_graph_with_idle_reader_real_time_factor': float(np.median(idle)),
            'view_messages_received_per_flight': float(np.median(received))}
-    out['with_view_over_without'] = out[f'{scenario}_graph_with_view_real_time_factor'] / \
-        out[f'{scenario}_graph_real_time_factor']
+    for what in ('view', 'idle_reader'):
+        out[f'with_{what}_over_without'] = \
+            out[f'{scenario}_graph_with_{what}_real_time_factor'] / \
+            out[f'{scenario}_graph_real_time_factor']
     return {k: float(np.round(v, 3)) for k, v in out.items()}

@@ -186,8 +186,8 @@ class _Monitor:
         #: the 3D scene written into the bag (heli_view): drawn from the true states
         self.scene = None if bag is None else SceneEncoder(
             settings.scenario if settings is not None else None)
-        self._scene_static = False
-        self.drawn_topic = self.truth_topic
+        if self.scene is not None:
+            self.scene.drawn_topic = self.truth_topic
         if settings is not None and not realtime:
             del self._offered[topics.START_TOPIC]  # a lockstep flight has none
         if settings is not None and not estimated:  # an ideal flight has no sensors
@@ -263,25 +263,10 @@ class _Monitor:
         return cb
 
     def _draw(self, topic: str, t: int, m) -> None:
-        """The scene's messages of a state or path into the bag. The true state draws the
-        aircraft: /heli/truth where the graph has it (estimated sensing; a recorder without
-        settings learns it from the first truth message), else /heli/state."""
-        if topic == topics.TRUTH_TOPIC:
-            self.drawn_topic = topic
+        """The scene's messages of a state or path into the bag (SceneEncoder.on_message:
+        the true states draw the aircraft)."""
         try:
-            if topic == topics.PATH_TOPIC:
-                self.scene.on_path(t, convert.msg_to_horizon_arrays(m)[2])
-                return
-            if topic != self.drawn_topic:
-                return
-            out = self.scene.on_state(t, convert.msg_to_state(m)[1])
-        except convert.MessageError:
-            return  # a malformed message: the nodes report it, the scene skips it
-        if not self._scene_static:
-            self._scene_static = True
-            out += self.scene.static(t)
-        try:
-            for topic_out, t_out, data in out:
+            for topic_out, t_out, data in self.scene.on_message(topic, t, m):
                 if topic_out not in self.bag.topics:
                     typ, qos = SCENE_TOPICS[topic_out]
                     self.bag.add_topic(topic_out, typ, qos)

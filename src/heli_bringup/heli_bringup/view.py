@@ -46,7 +46,7 @@ def serve(domain_id: int | None = None, port: int | None = None, host: str | Non
     returns the messages relayed per topic."""
     from rclpy.executors import SingleThreadedExecutor
 
-    from heli_view.node import ViewNode
+    from heli_view.node import ViewNode, spin
 
     from .graph import STOP, init_context, teardown
     domain_id = int(os.environ.get('ROS_DOMAIN_ID', '0')) if domain_id is None else domain_id
@@ -58,8 +58,7 @@ def serve(domain_id: int | None = None, port: int | None = None, host: str | Non
               '(Foxglove: Open connection > Foxglove WebSocket); Ctrl-C stops it', flush=True)
         ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(node)
-        while not STOP.is_set():
-            ex.spin_once(timeout_sec=0.1)
+        spin(node, ex, STOP.is_set)
         return dict(node.relay.counts)
     finally:
         teardown(ex, [node] if node is not None else [], ctx)
@@ -78,22 +77,33 @@ def view_process(domain_id: int, port: int, host: str, scenario: str):
     """``heli fly --view``: the view node as a process on the domain, listening on
     host:port before the body runs; yields the process, or None when it could not start
     (said in one line on stderr: the flight goes on without the view)."""
+    import tempfile
     exe = Path(sys.executable).parent / 'view_node'
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
-               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONUNBUFFERED='1')
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), PYTHONUNBUFFERED='1')
+    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')  # (as the graph's)
     if _listening(host, port):
         print(f'heli: the live view cannot start: {host}:{port} is in use (another view or '
               'foxglove_bridge? --view-port N); flying without it', file=sys.stderr)
         yield None
         return
-    proc = subprocess.Popen([str(exe)] + view_args(port, host, scenario), env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    log = tempfile.TemporaryFile(mode='w+')  # its stderr: read if it fails to start
+    try:
+        proc = subprocess.Popen([str(exe)] + view_args(port, host, scenario), env=env,
+                                stdout=subprocess.DEVNULL, stderr=log, text=True)
+    except OSError as exc:
+        print(f'heli: the live view did not start ({exe}: {exc.strerror or exc}); flying '
+              'without it', file=sys.stderr)
+        log.close()
+        yield None
+        return
     try:
         t_end = time.monotonic() + VIEW_START_S
         while not _listening(host, port):
             if proc.poll() is not None or time.monotonic() > t_end:
-                err = (proc.stderr.read() if proc.poll() is not None else '').strip()
-                last = err.splitlines()[-1] if err else f'not listening after {VIEW_START_S} s'
+                log.seek(0)
+                err = log.read().strip()
+                last = err.splitlines()[-1] if err and proc.poll() is not None else \
+                    f'not listening after {VIEW_START_S} s'
                 print(f'heli: the live view did not start ({last}); flying without it',
                       file=sys.stderr)
                 yield None
@@ -110,6 +120,7 @@ def view_process(domain_id: int, port: int, host: str, scenario: str):
                 proc.wait(timeout=10)
             except subprocess.TimeoutExpired:
                 proc.kill()
+        log.close()
 
 
 def serve_bag(bag: Path, rate: float = 1.0, topics=None, start_s: float = 0.0,
@@ -121,7 +132,7 @@ def serve_bag(bag: Path, rate: float = 1.0, topics=None, start_s: float = 0.0,
     server listens (tests connect then)."""
     from heli_common.schema import load_node_parameters
     from heli_ros import topics as tp
-    from heli_view.node import SCENE_TOPICS, Relay
+    from heli_view.node import LINES_PERIOD_S, SCENE_TOPICS, Relay
 
     from .graph import STOP
     from .replay import read_raw
@@ -153,10 +164,19 @@ def serve_bag(bag: Path, rate: float = 1.0, topics=None, start_s: float = 0.0,
               'WebSocket); Ctrl-C stops it', flush=True)
         if ready is not None:
             ready(relay)
-        loops, t_said = 0, None
+        # the static transforms, sent again every second (a client that joins later needs
+        # them), from wherever they are in the bag (before --start too), or drawn here
+        static = raw[tp.TF_STATIC_TOPIC][-1][1] if raw.get(tp.TF_STATIC_TOPIC) else next(
+            (b for _, topic, b in events if topic == tp.TF_STATIC_TOPIC), None)
+        if static is not None:
+            relay.add(tp.TF_STATIC_TOPIC, tp.TF_TYPE)
+        loops, t_said, static_next = 0, None, 0.0
         while not STOP.is_set():
             wall0, t0 = time.monotonic(), events[0][0]
             for t, topic, b in events:
+                if static is not None and time.monotonic() >= static_next:
+                    relay.log(tp.TF_STATIC_TOPIC, t, static)
+                    static_next = time.monotonic() + LINES_PERIOD_S
                 due = wall0 + (t - t0) * 1e-9 / rate
                 while not STOP.is_set() and time.monotonic() < due:
                     time.sleep(min(0.01, max(0.0, due - time.monotonic())))
@@ -185,27 +205,19 @@ def _with_scene(events: list, types: dict, custom: dict) -> list:
     from rosidl_runtime_py.utilities import get_message
 
     from heli_common.scenario import load_scenario
-    from heli_ros import convert
     from heli_ros import topics as tp
     from heli_view.node import SceneEncoder
     scenario = None
     if custom.get('scenario_file') and Path(custom['scenario_file']).is_file():
         scenario = load_scenario(custom['scenario_file'])
-    drawn = tp.TRUTH_TOPIC if tp.TRUTH_TOPIC in types else tp.STATE_TOPIC
     enc = SceneEncoder(scenario)
-    out, static = [], False
+    enc.drawn_topic = tp.TRUTH_TOPIC if tp.TRUTH_TOPIC in types else tp.STATE_TOPIC
+    out = []
     for t, topic, b in events:
         out.append((t, topic, b))
-        if topic not in (drawn, tp.PATH_TOPIC):
-            continue
-        m = deserialize_message(b, get_message(types[topic]))
-        if topic == tp.PATH_TOPIC:
-            enc.on_path(t, convert.msg_to_horizon_arrays(m)[2])
-            continue
-        scene = enc.on_state(t, convert.msg_to_state(m)[1])
-        if not static:
-            static, scene = True, scene + enc.static(t)
-        out += [(ts, topic_out, data) for topic_out, ts, data in scene]
+        if topic in (enc.drawn_topic, tp.PATH_TOPIC):
+            m = deserialize_message(b, get_message(types[topic]))
+            out += [(ts, topic_out, data) for topic_out, ts, data in enc.on_message(topic, t, m)]
     return out
 
 

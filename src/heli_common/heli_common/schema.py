@@ -215,6 +215,10 @@ PARAMS: tuple[Param, ...] = tuple([
           'logged)', ('heli_view',), NODE, lo=0, hi=65535, read_only=True),
     Param('host', 'string', '-', 'address the server listens on (127.0.0.1: this machine '
           'only; 0.0.0.0: every interface)', ('heli_view',), NODE, read_only=True),
+    Param('relay_hz', 'double', 'Hz', 'the live view relays the latest message of each topic '
+          'this often (a viewer needs no more, and a view that takes every message of a '
+          'lockstep graph takes a core from it); 0: every message, as published',
+          ('heli_view',), NODE, lo=0.0, hi=10000.0, read_only=True),
     Param('scene_hz', 'double', 'Hz', "the helicopter model's updates in the scene markers "
           '(the transforms follow every state; the tracks every second)', ('heli_view',), NODE,
           lo=0.1, hi=1000.0, read_only=True),

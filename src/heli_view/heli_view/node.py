@@ -4,22 +4,31 @@
 ``$ROS_DOMAIN_ID``, lockstep or real time, and serves it at ``ws://host:port`` (parameters
 ``host``, ``port``; Foxglove: Open connection > Foxglove WebSocket):
 
-- every topic the graph has, discovered as it appears (once a second), is relayed as it
-  is published: the CDR bytes unchanged, on a channel whose schema is the type's
-  ``ros2msg`` definition (what a bag holds), stamped with the message's header stamp;
+- every topic the graph has, discovered as it appears (once a second), is relayed: the
+  CDR bytes unchanged, on a channel whose schema is the type's ``ros2msg`` definition
+  (what a bag holds), stamped with the message's header stamp; sampled (below);
 - the samples' time is broadcast as the server's time: /clock's in lockstep (sim time),
   the true states' stamps in real time (a client's plots and playback follow the flight);
 - the 3D scene (heli_view.scene) from the true state (/heli/truth when the graph has it,
   else /heli/state) and the commanded path: /tf (map -> base_link, at every state),
-  /tf_static (map -> map_ned, base_link -> base_link_frd; sent again every second, since a
-  WebSocket client that subscribes late gets no history), /heli/scene/markers (the
-  helicopter at ``scene_hz``, the tracks every second). The markers go onto the ROS graph
-  too (RViz: fixed frame ``map``); /tf cannot (tf2_msgs is not on PyPI: heli_ros.interfaces).
+  /tf_static (map -> map_ned, base_link -> base_link_frd; sent again with every whole
+  scene, since a WebSocket client that subscribes late gets no history),
+  /heli/scene/markers (the
+  helicopter at ``scene_hz``, the whole scene every second, of the states' time). The
+  markers go onto the ROS graph too (RViz: fixed frame ``map``; transient-local, the
+  latest message kept: a late joiner gets the helicopter at once and the tracks within a
+  second); /tf cannot (tf2_msgs is not on PyPI: heli_ros.interfaces). The scene is drawn
+  from the states the view takes: with sampling, /tf and the helicopter move at about
+  relay_hz of wall time.
 
-It never feeds the flight: a start-barrier observer (heli_ros.start), its readers keep the
-last 100 samples per topic (a slow view drops its own samples, never holds a writer back),
-and it publishes nothing the nodes read. A port already in use is one line and exit
-status 2; a client that goes away is the server's business, the relay goes on.
+It never feeds the flight: a start-barrier observer (heli_ros.start) that publishes
+nothing the nodes read. It samples: every 1/``relay_hz`` it relays the latest message of
+each topic (best-effort readers of depth 1: a sample the view does not take is replaced by
+the next one, and no writer waits for the view). Taking every message of a lockstep graph
+(``relay_hz`` 0: reliable readers keeping the last 100) costs about a core in rclpy's
+executor, which a 2-core machine takes from the flight (heli bench --view). A port
+already in use is one line and exit status 2; a client that goes away is the server's
+business, the relay goes on.
 
 :class:`SceneEncoder` writes the same scene messages into bags (heli_bringup.graph).
 """
@@ -28,6 +37,7 @@ from __future__ import annotations
 import struct
 import sys
 
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -35,7 +45,7 @@ from heli_common.config import ConfigError
 from heli_common.scenario import load_scenario, scenario_path
 from heli_common.state import ATT, POS
 from heli_ros import convert, params, topics
-from heli_ros.interfaces import message_definition
+from heli_ros.interfaces import InterfaceError, message_definition
 
 from .scene import STATIC_TRANSFORMS, Scene, Shape, Transform
 
@@ -53,12 +63,17 @@ LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
 SCENE_TOPICS = {topics.TF_TOPIC: (topics.TF_TYPE, TF_QOS),
                 topics.TF_STATIC_TOPIC: (topics.TF_TYPE, LATCHED_QOS),
                 topics.SCENE_TOPIC: (MARKER_ARRAY, LATCHED_QOS)}
-#: how often the tracks and the path ahead are sent, and the static transforms again [s]
+#: how often the whole scene (the tracks, the path ahead) and the static transforms are
+#: sent again [s, of the states' time: sim time in lockstep]
 LINES_PERIOD_S = 1.0
 #: visualization_msgs/Marker types
 _MARKER_TYPE = {'cube': 1, 'sphere': 2, 'cylinder': 3, 'line_strip': 4}
-#: the relay's readers: the last samples kept per topic (a slow relay loses its own)
+#: relay_hz 0 (every message): the relay's readers keep the last samples per topic (a slow
+#: relay loses its own)
 RELAY_DEPTH = 100
+#: topics relayed reliably whatever relay_hz (transient-local: the latest sample is
+#: what a late reader needs)
+_LATCHED = (topics.CLOCK_TOPIC, topics.START_TOPIC)
 
 
 def _stamp(t_ns: int) -> dict:
@@ -96,6 +111,8 @@ class SceneEncoder:
         self.lines_period_ns = round(LINES_PERIOD_S * 1e9)
         self.next_model_ns = None
         self.next_lines_ns = None
+        #: the topic whose states draw the aircraft (on_message)
+        self.drawn_topic = topics.STATE_TOPIC
 
     def _tf(self, t_ns: int, transforms) -> bytes:
         return self.tf({'transforms': [
@@ -140,6 +157,28 @@ class SceneEncoder:
     def on_path(self, t_ns: int, p_N) -> None:
         """A commanded path at t_ns [ns]: its points [m; NED] (k, 3)."""
         self.scene.add_path(t_ns, p_N)
+
+    def on_message(self, topic: str, t_ns: int, msg) -> list:
+        """The one driver of the scene from the graph's messages (the view, the recorder,
+        a served bag): msg, decoded, of topic at t_ns [ns]. The true state draws the
+        aircraft: /heli/truth once one has come (estimated sensing), else /heli/state; the
+        path feeds the commanded tracks; /tf_static goes with the first state drawn and
+        again with every whole scene (a viewer that joins late gets it). A malformed
+        message is skipped (its consumers report it). Returns what to send, as on_state."""
+        if topic == topics.TRUTH_TOPIC:
+            self.drawn_topic = topic
+        try:
+            if topic == topics.PATH_TOPIC:
+                self.on_path(t_ns, convert.msg_to_horizon_arrays(msg)[2])
+                return []
+            if topic != self.drawn_topic:
+                return []
+            x = convert.msg_to_state(msg)[1]
+        except convert.MessageError:
+            return []
+        whole = self.next_lines_ns is None or t_ns >= self.next_lines_ns
+        out = self.on_state(t_ns, x)
+        return out + self.static(t_ns) if whole else out
 
 
 class Relay:
@@ -227,10 +266,8 @@ class ViewNode(Node):
                                                   SCENE_TOPICS[topics.SCENE_TOPIC][1])
         self.subs: dict[str, object] = {}
         self.skipped: dict[str, str] = {}  # topics not relayed, and why
-        #: the true state's topic, drawn: /heli/truth once it has a publisher or a message
-        #: (estimated sensing), else /heli/state
-        self.drawn_topic = topics.STATE_TOPIC
-        self._static_next_ns = None
+        self._time_ns = -1  # the server's time broadcast last [ns]
+        self._wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.get_logger().info(f'live view on {self.relay.url(self.params["host"])} (scenario '
                                f'{scenario.name}): Foxglove > Open connection > Foxglove '
                                'WebSocket')
@@ -251,21 +288,31 @@ class ViewNode(Node):
             info = self.get_publishers_info_by_topic(topic)
             if info:  # (only readers so far: later)
                 self._subscribe(topic, types[0], info[0].qos_profile)
-        if self.drawn_topic != topics.TRUTH_TOPIC and self.count_publishers(topics.TRUTH_TOPIC):
-            self.drawn_topic = topics.TRUTH_TOPIC
+        if self.count_publishers(topics.TRUTH_TOPIC):  # the truth draws the aircraft
+            self.scene.drawn_topic = topics.TRUTH_TOPIC
 
     def _subscribe(self, topic: str, type_name: str, offered: QoSProfile) -> None:
-        """Relay topic (its publishers' reliability and durability, the last RELAY_DEPTH
-        samples kept); a type without a Python class here is skipped, said once."""
+        """Relay topic (sampled: best-effort readers of depth 1, /clock and /heli/start
+        reliable and transient-local of depth 1; relay_hz 0: its publishers' reliability
+        and durability, the last RELAY_DEPTH samples kept); a type without a Python class
+        or a definition here is skipped, said once."""
         try:
             typ = self._get_message(type_name)
-        except (AttributeError, ModuleNotFoundError, ValueError) as exc:
-            self.skipped[topic] = f'{type_name}: no Python class ({exc})'
+            self.relay.add(topic, type_name)
+        except (AttributeError, ModuleNotFoundError, ValueError, InterfaceError) as exc:
+            self.skipped[topic] = f'{type_name}: {exc}'
             self.get_logger().warning(f'{topic} not relayed: {self.skipped[topic]}')
             return
-        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=RELAY_DEPTH,
-                         reliability=offered.reliability, durability=offered.durability)
-        self.relay.add(topic, type_name)
+        if self.params['relay_hz'] <= 0:
+            qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=RELAY_DEPTH,
+                             reliability=offered.reliability, durability=offered.durability)
+        elif topic in _LATCHED:
+            qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                             reliability=offered.reliability, durability=offered.durability)
+        else:
+            qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                             reliability=ReliabilityPolicy.BEST_EFFORT,
+                             durability=DurabilityPolicy.VOLATILE)
         self.subs[topic] = self.create_subscription(typ, topic, self._callback(topic, typ), qos,
                                                     raw=True)
 
@@ -273,50 +320,69 @@ class ViewNode(Node):
         leading = next(iter(typ.get_fields_and_field_types().values()), '')
         stamped = leading in ('std_msgs/Header', 'builtin_interfaces/Time')
         drawn = topic in (topics.TRUTH_TOPIC, topics.STATE_TOPIC, topics.PATH_TOPIC)
+        hz = self.params['relay_hz']
+        period_ns = round(1e9 / hz) if hz > 0 else 0
+        wall = self._wall
+        next_ns = [0]  # the wall time [ns] this topic is relayed again (sampled)
 
         def cb(data: bytes) -> None:
             t = leading_stamp(data) if stamped else self.get_clock().now().nanoseconds
             if topic == topics.TRUTH_TOPIC:
-                self.drawn_topic = topic
-            if topic == topics.CLOCK_TOPIC or topic == self.drawn_topic:
-                self.relay.time(t)  # (real time has no /clock: the states' stamps)
-            if drawn and (topic == self.drawn_topic or topic == topics.PATH_TOPIC):
-                self._scene(topic, t, self._deserialize(data, typ))
+                self.scene.drawn_topic = topic
+            if drawn and topic in (topics.PATH_TOPIC, self.scene.drawn_topic):
+                self._scene(topic, t, self._deserialize(data, typ))  # (every one it gets)
+            if period_ns:  # at most one message per period and topic
+                now = wall.now().nanoseconds
+                if now < next_ns[0]:
+                    return
+                next_ns[0] = now + period_ns
+            if (topic == topics.CLOCK_TOPIC or topic == self.scene.drawn_topic) and \
+                    t > self._time_ns:  # the server's time, never backwards (real time has
+                self._time_ns = t      # no /clock: the states' stamps)
+                self.relay.time(t)
             self.relay.log(topic, t, data)
         return cb
 
     def _scene(self, topic: str, t: int, m) -> None:
-        try:
-            if topic == topics.PATH_TOPIC:
-                _, _, p, _, _, _ = convert.msg_to_horizon_arrays(m)
-                self.scene.on_path(t, p)
-                return
-            _, x = convert.msg_to_state(m)
-        except convert.MessageError as exc:
-            self.get_logger().warning(f'{topic}: not drawn: {exc}', throttle_duration_sec=5.0)
-            return
-        out = self.scene.on_state(t, x)
-        if self._static_next_ns is None or t >= self._static_next_ns:
-            self._static_next_ns = t + round(LINES_PERIOD_S * 1e9)
-            out += self.scene.static(t)
-        for topic_out, t_out, data in out:
+        for topic_out, t_out, data in self.scene.on_message(topic, t, m):
             self.relay.log(topic_out, t_out, data)
             if topic_out == topics.SCENE_TOPIC:
-                self._markers_pub.publish(self._deserialize(data, self._marker_array))
+                self._markers_pub.publish(data)  # (rclpy publishes serialized bytes)
 
     def destroy_node(self):
         self.relay.close()
         super().destroy_node()
 
 
+def spin(node, executor, stop=lambda: False) -> None:
+    """Run the view: every 1/relay_hz take what is ready (the latest message of each
+    topic, the timers), then sleep to the next period; relay_hz 0: spin as messages come.
+    Until stop() or the context shuts down."""
+    import time
+
+    import rclpy
+    hz = node.params['relay_hz']
+    context = node.context
+    while rclpy.ok(context=context) and not stop():
+        if hz <= 0:
+            executor.spin_once(timeout_sec=0.1)
+            continue
+        t_next = time.monotonic() + 1.0 / hz
+        for _ in range(len(node.subs) + 4):  # each reader's sample, the timers
+            executor.spin_once(timeout_sec=0.0)
+        time.sleep(max(0.0, t_next - time.monotonic()))
+
+
 def main(args=None):
     import rclpy
-    from rclpy.executors import ExternalShutdownException
+    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
     rclpy.init(args=args)
     node = None
     try:
         node = ViewNode()
-        rclpy.spin(node)
+        ex = SingleThreadedExecutor()
+        ex.add_node(node)
+        spin(node, ex)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ConfigError as exc:
@@ -326,4 +392,3 @@ def main(args=None):
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
-

@@ -19,8 +19,8 @@ cannot be published from PyPI: heli_ros.interfaces) still draws them in place:
   its waypoints off the centreline, as pylons from the ground to 5 m above the path).
 
 Tracks keep a point every ``track_period_s`` of the flight's time; past ``max_points`` every
-other point is dropped (the whole flight kept, coarser), so a long real-time flight stays
-bounded.
+other point is dropped and the period doubled (the whole flight kept, evenly coarser), so
+a long real-time flight stays bounded.
 """
 from __future__ import annotations
 
@@ -75,7 +75,7 @@ class Shape:
 
 #: The helicopter's parts in the body (FLU) [m]: (kind, centre, scale, rotation of the
 #: part in the body, colour). A cylinder's axis is its z axis.
-_QX90 = np.array([np.sin(np.pi / 4), 0.0, 0.0, np.cos(np.pi / 4)])  # z axis onto y
+_QX90 = np.array([np.sin(np.pi / 4), 0.0, 0.0, np.cos(np.pi / 4)])  # z axis onto -y
 HELICOPTER = (
     ('sphere', (0.4, 0.0, 0.0), (4.2, 1.6, 1.9), IDENTITY, (0.95, 0.75, 0.1, 1.0)),
     ('cube', (-3.6, 0.0, 0.35), (4.6, 0.35, 0.4), IDENTITY, (0.95, 0.75, 0.1, 1.0)),
@@ -108,11 +108,16 @@ def _rotate(q: np.ndarray, v) -> np.ndarray:
 
 def gates_of(scenario: Scenario | None) -> np.ndarray:
     """The gates of a scenario [m; NED] (k, 3), k = 0 when it has none: the slalom's
-    waypoints off its centreline (ADS-33E 3.11.9: the turn points, 15.24 m either side)."""
+    waypoints more than 1 m off its centreline, the line from its first to its last
+    waypoint (ADS-33E 3.11.9: the turn points, 15.24 m either side), whatever its heading."""
     if scenario is None or scenario.mte != 'slalom':
         return np.zeros((0, 3))
     w = np.asarray(scenario.waypoints_N, dtype=float)
-    return w[np.abs(w[:, 1] - w[0, 1]) > 1.0]
+    axis = w[-1, :2] - w[0, :2]
+    axis = axis / np.linalg.norm(axis)
+    rel = w[:, :2] - w[0, :2]
+    off = np.abs(rel[:, 0] * axis[1] - rel[:, 1] * axis[0])
+    return w[off > 1.0]
 
 
 class _Track:
@@ -129,8 +134,9 @@ class _Track:
             return
         self.t_last = t_ns
         self.points.append(p_E)
-        if len(self.points) > self.max_points:
-            self.points = self.points[::2]
+        if len(self.points) > self.max_points:  # every other point, and half as often on:
+            self.points = self.points[::2]       # the whole flight, evenly coarser
+            self.period_ns *= 2
 
     def array(self) -> np.ndarray:
         return np.array(self.points) if self.points else np.zeros((0, 3))
