@@ -158,6 +158,7 @@ def scene_figure(overview: list, close_up: list, title: str = ''):
             lo, hi = p.min(axis=0) - 5.0, p.max(axis=0) + 5.0
             lo[2] = 0.0
             ax.set_box_aspect((1.0, 2.5, 0.8))
+            ax.view_init(elev=50, azim=-30)  # from above and behind the start
         ax.set_xlim(lo[0], hi[0]), ax.set_ylim(lo[1], hi[1]), ax.set_zlim(lo[2], hi[2])
         ax.set_xlabel('east [m]'), ax.set_ylabel('north [m]'), ax.set_zlabel('up [m]')
         ax.set_title(sub)
