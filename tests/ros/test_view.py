@@ -295,7 +295,7 @@ def test_a_port_in_use_is_one_clear_line():
                              capture_output=True, text=True, timeout=60)
         assert out.returncode == 2
         assert out.stderr.strip().splitlines()[-1].startswith(
-            f'heli_view: the live view cannot listen on 127.0.0.1:{port}')
+            f'heli_view: configuration error: the live view cannot listen on 127.0.0.1:{port}')
 
 
 def test_heli_fly_view_with_its_port_in_use_flies_without_it(tmp_path):

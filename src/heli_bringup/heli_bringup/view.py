@@ -79,7 +79,9 @@ def view_process(domain_id: int, port: int, host: str, scenario: str):
     (said in one line on stderr: the flight goes on without the view)."""
     import tempfile
     exe = Path(sys.executable).parent / 'view_node'
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), PYTHONUNBUFFERED='1')
+    from heli_ros.loop_node import PARENT_ENV
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), PYTHONUNBUFFERED='1',
+               **{PARENT_ENV: str(os.getpid())})  # (it exits when this process is gone)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')  # (as the graph's)
     if _listening(host, port):
         print(f'heli: the live view cannot start: {host}:{port} is in use (another view or '

@@ -266,10 +266,11 @@ class LoopNode(Node):
 PARENT_ENV = 'HELI_PARENT_PID'
 
 
-def spin_node(node_factory, args=None, node_name='') -> None:
+def spin_node(node_factory, args=None, node_name='', step=None) -> None:
     """main() of a node: rclpy init, spin, tidy up (the Jazzy demos' pattern). The node's
     parameters default to config/ (see heli_ros.params); a bad value is one line on
-    stderr and exit status 2."""
+    stderr and exit status 2. step(node): one turn of the loop (default: rclpy.spin_once
+    with a 0.1 s timeout)."""
     import os
     import sys
 
@@ -281,7 +282,10 @@ def spin_node(node_factory, args=None, node_name='') -> None:
     try:
         node = node_factory()
         while rclpy.ok() and not getattr(node, 'finished', False):
-            rclpy.spin_once(node, timeout_sec=0.1)
+            if step is None:
+                rclpy.spin_once(node, timeout_sec=0.1)
+            else:
+                step(node)
             if parent and os.getppid() != int(parent):
                 node.get_logger().error(f'the process that started this node ({parent}) is '
                                         'gone: exiting')

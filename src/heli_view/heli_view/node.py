@@ -35,7 +35,6 @@ business, the relay goes on.
 from __future__ import annotations
 
 import struct
-import sys
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -46,6 +45,7 @@ from heli_common.scenario import load_scenario, scenario_path
 from heli_common.state import ATT, POS
 from heli_ros import convert, params, topics
 from heli_ros.interfaces import InterfaceError, message_definition
+from heli_ros.loop_node import spin_node
 
 from .scene import STATIC_TRANSFORMS, Scene, Shape, Transform
 
@@ -354,41 +354,30 @@ class ViewNode(Node):
         super().destroy_node()
 
 
-def spin(node, executor, stop=lambda: False) -> None:
-    """Run the view: every 1/relay_hz take what is ready (the latest message of each
-    topic, the timers), then sleep to the next period; relay_hz 0: spin as messages come.
-    Until stop() or the context shuts down."""
+def relay_step(node, spin_once) -> None:
+    """One turn of the view: every 1/relay_hz take what is ready (each reader's latest
+    message, the timers: spin_once(0) as many times), then sleep to the next period;
+    relay_hz 0: spin_once(0.1), as messages come. spin_once(timeout_s) runs the node's
+    executor once."""
     import time
-
-    import rclpy
     hz = node.params['relay_hz']
-    context = node.context
-    while rclpy.ok(context=context) and not stop():
-        if hz <= 0:
-            executor.spin_once(timeout_sec=0.1)
-            continue
-        t_next = time.monotonic() + 1.0 / hz
-        for _ in range(len(node.subs) + 4):  # each reader's sample, the timers
-            executor.spin_once(timeout_sec=0.0)
-        time.sleep(max(0.0, t_next - time.monotonic()))
+    if hz <= 0:
+        spin_once(0.1)
+        return
+    t_next = time.monotonic() + 1.0 / hz
+    for _ in range(len(node.subs) + 4):
+        spin_once(0.0)
+    time.sleep(max(0.0, t_next - time.monotonic()))
+
+
+def spin(node, executor, stop=lambda: False) -> None:
+    """Run the view on executor until stop() or its context shuts down."""
+    import rclpy
+    while rclpy.ok(context=node.context) and not stop():
+        relay_step(node, lambda timeout_s: executor.spin_once(timeout_sec=timeout_s))
 
 
 def main(args=None):
     import rclpy
-    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = ViewNode()
-        ex = SingleThreadedExecutor()
-        ex.add_node(node)
-        spin(node, ex)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ConfigError as exc:
-        print(f'heli_view: {exc}', file=sys.stderr)
-        raise SystemExit(2) from None
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    spin_node(ViewNode, args, 'heli_view', step=lambda node: relay_step(
+        node, lambda timeout_s: rclpy.spin_once(node, timeout_sec=timeout_s)))
