@@ -122,7 +122,7 @@ def watched(tmp_path_factory):
     vehicle = str(config_dir() / 'vehicles' / 'bo105_rotor.yaml')
     try:
         res, metrics, _ = run_graph('hover', vehicle=vehicle, duration_s=11.0, domain_id=dom,
-                                    bag_dir=bag, sensing='estimated')
+                                    bag_dir=bag, sensing='estimated', observers=1)
         time.sleep(1.0)  # the last messages to the clients
     finally:
         stays.close()
@@ -199,7 +199,7 @@ def test_a_sampling_view_does_not_change_a_lockstep_flight_and_its_time_runs_for
     time.sleep(1.0)
     try:
         t0 = time.monotonic()
-        res, _, _ = run_graph('hover_reposition', duration_s=4.0, domain_id=dom)
+        res, _, _ = run_graph('hover_reposition', duration_s=4.0, domain_id=dom, observers=1)
         wall = time.monotonic() - t0
         time.sleep(1.0)
     finally:

@@ -149,7 +149,8 @@ def view_benchmark(scenario: str = 'slalom', repeat: int = 2,
                                   stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
         reader.stdout.readline()
         time.sleep(1.0)  # discovered
-        idle.append(run_graph(scenario, 'default', domain_id=domain_id)[1]['real_time_factor'])
+        idle.append(run_graph(scenario, 'default', domain_id=domain_id,
+                              observers=1)[1]['real_time_factor'])
         reader.communicate('', timeout=30)
         with view_process(domain_id, port, host, scenario) as proc:
             if proc is None:
@@ -158,8 +159,8 @@ def view_benchmark(scenario: str = 'slalom', repeat: int = 2,
                                       stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
             if client.stdout.readline().strip() != 'connected':
                 raise RuntimeError('the benchmark client could not connect to the view')
-            viewed.append(run_graph(scenario, 'default',
-                                    domain_id=domain_id)[1]['real_time_factor'])
+            viewed.append(run_graph(scenario, 'default', domain_id=domain_id,
+                                    observers=1)[1]['real_time_factor'])
             out, _ = client.communicate('', timeout=60)
             received.append(int(out.split()[-1]))
     out = {f'{scenario}_graph_real_time_factor': float(np.median(bare)),

@@ -152,12 +152,13 @@ def cmd_fly(args) -> int:
     _check_out(args.out)
     _stop_on_signals()
     bag_dir = args.out / 'bag' if args.out is not None else None
-    with _maybe_view(args):
+    with _maybe_view(args) as view:
         res, metrics, settings = run_graph(args.scenario, args.preset, args.vehicle,
                                            args.mapping_vehicle, processes=args.processes,
                                            executor=args.executor, duration_s=args.duration,
                                            bag_dir=bag_dir, realtime=args.realtime,
-                                           sensing=args.sensing)
+                                           sensing=args.sensing,
+                                           observers=0 if view is None else 1)
     _faults_note(settings)
     if args.out is not None:
         write_metrics(args.out, settings, metrics,

@@ -109,8 +109,10 @@ def _run_publishers(realtime: bool, estimated: bool = False) -> dict:
     return out
 
 
-#: The runner's plant starts once the slow loop, the fast loop and the monitor listen.
-PLANT_WAITS = ['-p', 'heli_plant:wait_subscribers:=3']
+def plant_waits(observers: int = 0) -> list[str]:
+    """The runner's plant starts once the slow loop, the fast loop, the monitor and
+    ``observers`` more readers (a live view started for the flight) listen to its state."""
+    return ['-p', f'heli_plant:wait_subscribers:={3 + observers}']
 
 
 class _Monitor:
@@ -371,8 +373,8 @@ def run_graph(scenario: str, preset: str = 'default', vehicle: str | None = None
               executor: str = 'events', timeout_s: float = 60.0,
               duration_s: float | None = None, bag_dir: Path | None = None,
               air_data: str | None = None, realtime: bool = False,
-              stagger_s: float = 0.0,
-              sensing: str | None = None) -> tuple[GraphResult, dict, Settings]:
+              stagger_s: float = 0.0, sensing: str | None = None,
+              observers: int = 0) -> tuple[GraphResult, dict, Settings]:
     """Fly a scenario through the node graph in lockstep (or, realtime, on wall clocks:
     the plant starts once the graph is ready, heli_plant.node) for its duration (or
     duration_s [s]); returns (result, metrics, settings). Real time adds to the
@@ -382,7 +384,9 @@ def run_graph(scenario: str, preset: str = 'default', vehicle: str | None = None
     wall time (a stalled graph). air_data: 'measured' or 'steady_wind' instead of the
     configured mode. stagger_s (processes): start the nodes one by one, plant first and
     trajectory last, that far apart [s]. sensing: 'ideal' or 'estimated' instead of the
-    configured mode (estimated: the navigation node joins the graph)."""
+    configured mode (estimated: the navigation node joins the graph). observers: readers
+    of the state besides the runner's (a live view started for the flight) the plant waits
+    for, so that they get the flight from its start."""
     settings = load_settings(scenario, preset, vehicle, mapping)
     settings = settings.with_duration(duration_s)
     if air_data is not None:
@@ -432,10 +436,10 @@ def run_graph(scenario: str, preset: str = 'default', vehicle: str | None = None
     try:
         if processes:
             res = _run_processes(settings, args, domain_id, timeout_s, bag=bag,
-                                 realtime=realtime, stagger_s=stagger_s)
+                                 realtime=realtime, stagger_s=stagger_s, observers=observers)
         else:
             res = _run_in_process(settings, args, domain_id, executor, timeout_s, bag=bag,
-                                  realtime=realtime)
+                                  realtime=realtime, observers=observers)
         if bag is not None and bag.failed:  # failed in the last messages
             raise BagWriteError(bag.failed)
         if bag is not None:
@@ -491,7 +495,7 @@ def _spin_until(executor, done, timeout_s: float, what: str, progress):
 
 
 def _run_in_process(settings, args, domain_id, executor_kind, timeout_s, bag=None,
-                    realtime=False) -> GraphResult:
+                    realtime=False, observers: int = 0) -> GraphResult:
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.experimental import EventsExecutor
 
@@ -499,7 +503,7 @@ def _run_in_process(settings, args, domain_id, executor_kind, timeout_s, bag=Non
     from heli_plant.node import PlantNode
     from heli_slow_ctrl.node import SlowNode
     from heli_traj.node import TrajNode
-    ctx = init_context(domain_id, list(args) + PLANT_WAITS)
+    ctx = init_context(domain_id, list(args) + plant_waits(observers))
     nodes = []
     ex = None
     try:
@@ -554,7 +558,8 @@ def _tail(path: Path, lines: int = 15) -> str:
 
 
 def _run_processes(settings, args, domain_id, timeout_s, log_dir: Path | None = None,
-                   bag=None, realtime=False, stagger_s: float = 0.0) -> GraphResult:
+                   bag=None, realtime=False, stagger_s: float = 0.0,
+                   observers: int = 0) -> GraphResult:
     """The four nodes as processes; stagger_s > 0: started one by one in reverse order
     (plant first, trajectory last), stagger_s [s] of wall time apart."""
     import tempfile
@@ -577,7 +582,7 @@ def _run_processes(settings, args, domain_id, timeout_s, log_dir: Path | None = 
                            realtime=realtime)
         ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(monitor.node)
-        plant_args = list(args) + PLANT_WAITS
+        plant_args = list(args) + plant_waits(observers)
         order = node_executables(estimated)
         order = order if stagger_s <= 0 else order[::-1]
         for k, (pkg, exe) in enumerate(order):
