@@ -250,18 +250,14 @@ class ViewNode(Node):
         self.params = params.declare(self, 'heli_view', defaults, lambda values: None)
         from rosidl_runtime_py.utilities import get_message
         self._get_message = get_message
-        from nav_msgs.msg import Odometry
         from rclpy.serialization import deserialize_message
-        from trajectory_msgs.msg import MultiDOFJointTrajectory
         self._deserialize = deserialize_message
-        self._odometry, self._path = Odometry, MultiDOFJointTrajectory
         scenario = load_scenario(scenario_path(self.params['scenario']))
         self.scene = SceneEncoder(scenario, self.params['scene_hz'])
         self.relay = Relay(self.params['host'], self.params['port'])
         for topic, (typ, _) in SCENE_TOPICS.items():
             self.relay.add(topic, typ)
         from visualization_msgs.msg import MarkerArray
-        self._marker_array = MarkerArray
         self._markers_pub = self.create_publisher(MarkerArray, topics.SCENE_TOPIC,
                                                   SCENE_TOPICS[topics.SCENE_TOPIC][1])
         self.subs: dict[str, object] = {}
@@ -276,8 +272,8 @@ class ViewNode(Node):
 
     def discover(self) -> None:
         """Subscribe to the graph's topics (heli_ros.topics.GRAPH_TOPICS, at once: a view
-        started before a lockstep flight gets it from its start, the start barrier waiting
-        for its readers too) and to every other topic the graph lists with a publisher."""
+        started before a flight whose plant waits for it, heli fly --view, gets the flight
+        from its start) and to every other topic the graph lists with a publisher."""
         own = set(SCENE_TOPICS)
         for topic, (type_name, offered) in topics.GRAPH_TOPICS.items():
             if topic not in self.subs:
