@@ -200,12 +200,8 @@ def cmd_view(args) -> int:
 
 
 def cmd_layout(args) -> int:
-    from .layouts import write_layouts
-    limits = None
-    if args.vehicle is not None:
-        from heli_analysis.settings import load_settings
-        plant = load_settings('hover', vehicle_file=args.vehicle).plant
-        limits = (plant.u_min, plant.u_max)
+    from .layouts import default_control_limits_rad, write_layouts
+    limits = None if args.vehicle is None else default_control_limits_rad(args.vehicle)
     for f in write_layouts(args.out, limits):
         print(f)
     return 0

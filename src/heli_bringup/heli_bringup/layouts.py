@@ -83,10 +83,10 @@ def layout_file(kind: str, sensing: str) -> str:
     return f'heli_{kind}.json' if sensing == 'ideal' else f'heli_{kind}_{sensing}.json'
 
 
-def default_control_limits_rad() -> Limits:
+def default_control_limits_rad(vehicle_file: str | None = None) -> Limits:
     """(u_min, u_max) [rad; deviations from hover trim, CONTROL_NAMES order] of heli.yaml's
-    vehicle (any scenario: the vehicle is the configuration's)."""
-    plant = load_settings('slalom').plant
+    vehicle, or of vehicle_file (any scenario: the vehicle is the configuration's)."""
+    plant = load_settings('slalom', vehicle_file=vehicle_file).plant
     return plant.u_min, plant.u_max
 
 

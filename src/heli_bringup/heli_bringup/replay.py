@@ -170,6 +170,30 @@ def replay_controllers(bag: Path, preset: str | None = None, domain_id: int | No
             'ticks': {'attitude_cmd': len(rec_cmd), 'controls': len(rec_ctl)}, 'preset': preset}
 
 
+def paced(events: list, rate: float, send, wait, loop: bool = False,
+          max_loops: int | None = None, stop=lambda: False) -> list[float]:
+    """Send recorded events [(t_ns, topic, data)] at their recorded pace times ``rate``:
+    send(t_ns, topic, data) once each is due, wait(seconds) while it is not (at most
+    10 ms at a time: a player spins its executor there); again and again with loop (at
+    most max_loops), until stop(). Returns the wall time [s] from the first to the last
+    event, per loop."""
+    pacing, loops = [], 0
+    while not stop():
+        wall0, t0 = time.monotonic(), events[0][0]
+        for t, topic, b in events:
+            due = wall0 + (t - t0) * 1e-9 / rate
+            while not stop() and time.monotonic() < due:
+                wait(max(0.0, min(0.01, due - time.monotonic())))
+            if stop():
+                break
+            send(t, topic, b)
+        pacing.append(time.monotonic() - wall0)
+        loops += 1
+        if not loop or (max_loops is not None and loops >= max_loops):
+            break
+    return pacing
+
+
 def play(bag: Path, rate: float = 1.0, topics=None, start_s: float = 0.0, loop: bool = False,
          domain_id: int | None = None, max_loops: int | None = None,
          wait_for_subscribers_s: float = 5.0) -> dict:
@@ -230,21 +254,13 @@ def play(bag: Path, rate: float = 1.0, topics=None, start_s: float = 0.0, loop: 
         while any(p.get_subscription_count() == 0 for p in pubs.values()) and \
                 time.monotonic() - t_wait < wait_for_subscribers_s:
             ex.spin_once(timeout_sec=0.05)
-        loops = 0
-        pacing = []
-        while True:
-            wall0, t0 = time.monotonic(), events[0][0]
-            for t, topic, b in events:
-                due = wall0 + (t - t0) * 1e-9 / rate
-                while time.monotonic() < due:
-                    ex.spin_once(timeout_sec=max(0.0, min(0.01, due - time.monotonic())))
-                clock.publish(ClockMsg(clock=convert.to_stamp(t)))
-                pubs[topic].publish(b)
-                counts[topic] = counts.get(topic, 0) + 1
-            pacing.append(time.monotonic() - wall0)
-            loops += 1
-            if not loop or (max_loops is not None and loops >= max_loops):
-                break
+
+        def send(t, topic, b):
+            clock.publish(ClockMsg(clock=convert.to_stamp(t)))
+            pubs[topic].publish(b)
+            counts[topic] = counts.get(topic, 0) + 1
+        pacing = paced(events, rate, send, lambda s: ex.spin_once(timeout_sec=s), loop,
+                       max_loops)
         from rclpy.duration import Duration
         for p in [*pubs.values(), clock]:
             p.wait_for_all_acked(Duration(seconds=5))

@@ -137,7 +137,7 @@ def serve_bag(bag: Path, rate: float = 1.0, topics=None, start_s: float = 0.0,
     from heli_view.node import LINES_PERIOD_S, SCENE_TOPICS, Relay
 
     from .graph import STOP
-    from .replay import read_raw
+    from .replay import paced, read_raw
     if not (rate > 0 and rate < float('inf')):
         raise BagError(f'rate must be a positive number, got {rate}')
     defaults = load_node_parameters('heli_view', 'default')
@@ -172,26 +172,18 @@ def serve_bag(bag: Path, rate: float = 1.0, topics=None, start_s: float = 0.0,
             (b for _, topic, b in events if topic == tp.TF_STATIC_TOPIC), None)
         if static is not None:
             relay.add(tp.TF_STATIC_TOPIC, tp.TF_TYPE)
-        loops, t_said, static_next = 0, None, 0.0
-        while not STOP.is_set():
-            wall0, t0 = time.monotonic(), events[0][0]
-            for t, topic, b in events:
-                if static is not None and time.monotonic() >= static_next:
-                    relay.log(tp.TF_STATIC_TOPIC, t, static)
-                    static_next = time.monotonic() + LINES_PERIOD_S
-                due = wall0 + (t - t0) * 1e-9 / rate
-                while not STOP.is_set() and time.monotonic() < due:
-                    time.sleep(min(0.01, max(0.0, due - time.monotonic())))
-                if STOP.is_set():
-                    break
-                if t != t_said:
-                    relay.time(t)
-                    t_said = t
-                relay.log(topic, t, b)
-                counts[topic] = counts.get(topic, 0) + 1
-            loops += 1
-            if not loop or (max_loops is not None and loops >= max_loops):
-                break
+        said = {'t': None, 'static': 0.0}  # the last time broadcast, the static's due
+
+        def send(t, topic, b):
+            if static is not None and time.monotonic() >= said['static']:
+                relay.log(tp.TF_STATIC_TOPIC, t, static)
+                said['static'] = time.monotonic() + LINES_PERIOD_S
+            if t != said['t']:
+                relay.time(t)
+                said['t'] = t
+            relay.log(topic, t, b)
+            counts[topic] = counts.get(topic, 0) + 1
+        paced(events, rate, send, time.sleep, loop, max_loops, STOP.is_set)
         t_end = time.monotonic() + SERVE_DRAIN_S
         while not STOP.is_set() and time.monotonic() < t_end:
             time.sleep(0.05)  # the clients take what the server still has queued

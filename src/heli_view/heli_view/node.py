@@ -315,7 +315,6 @@ class ViewNode(Node):
     def _callback(self, topic: str, typ):
         leading = next(iter(typ.get_fields_and_field_types().values()), '')
         stamped = leading in ('std_msgs/Header', 'builtin_interfaces/Time')
-        drawn = topic in (topics.TRUTH_TOPIC, topics.STATE_TOPIC, topics.PATH_TOPIC)
         hz = self.params['relay_hz']
         period_ns = round(1e9 / hz) if hz > 0 else 0
         wall = self._wall
@@ -325,7 +324,7 @@ class ViewNode(Node):
             t = leading_stamp(data) if stamped else self.get_clock().now().nanoseconds
             if topic == topics.TRUTH_TOPIC:
                 self.scene.drawn_topic = topic
-            if drawn and topic in (topics.PATH_TOPIC, self.scene.drawn_topic):
+            if topic in (topics.PATH_TOPIC, self.scene.drawn_topic):
                 self._scene(topic, t, self._deserialize(data, typ))  # (every one it gets)
             if period_ns:  # at most one message per period and topic
                 now = wall.now().nanoseconds
