@@ -149,7 +149,7 @@ class SceneEncoder:
             shapes = self.scene.shapes()
         elif t_ns >= self.next_model_ns:
             self.next_model_ns = t_ns + self.model_period_ns
-            shapes = [s for s in self.scene.shapes() if s.ns == 'helicopter']
+            shapes = self.scene.helicopter()
         if shapes:
             out.append((topics.SCENE_TOPIC, t_ns, self._marker_array(t_ns, shapes)))
         return out

@@ -183,14 +183,17 @@ class Scene:
             raise RuntimeError('the scene has no state yet')
         return Transform(ENU, FLU, *self.pose)
 
+    def helicopter(self) -> list[Shape]:
+        """The helicopter's parts now (none before a state)."""
+        if self.pose is None:
+            return []
+        p, q = self.pose
+        return [Shape('helicopter', k, kind, p + _rotate(q, centre), _quat_mul(q, rot), scale,
+                      color) for k, (kind, centre, scale, rot, color) in enumerate(HELICOPTER)]
+
     def shapes(self) -> list[Shape]:
         """Every shape of the scene now (the helicopter once there is a state)."""
-        out = []
-        if self.pose is not None:
-            p, q = self.pose
-            for k, (kind, centre, scale, rot, color) in enumerate(HELICOPTER):
-                out.append(Shape('helicopter', k, kind, p + _rotate(q, centre),
-                                 _quat_mul(q, rot), scale, color))
+        out = self.helicopter()
         for ns, pts in (('commanded', self.commanded.array()), ('horizon', self.horizon),
                         ('flown', self.flown.array())):
             if len(pts) >= 2:
