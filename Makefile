@@ -29,7 +29,8 @@ ROS2CLI := ../shared/tools/ros2cli/install
 test: $(STAMP)
 	@if [ -f $(ROS2CLI) ] && [ ! -x $(BIN)/ros2 ]; then bash $(ROS2CLI) $(BIN)/python >/dev/null; fi
 	$(BIN)/ruff check src tests
-	$(BIN)/python -m pytest -q tests
+	$(BIN)/python -m pytest -q -n 2 --dist worksteal -m 'not alone' tests
+	$(BIN)/python -m pytest -q -m alone tests
 
 test-unit: $(STAMP)
 	$(BIN)/python -m pytest -q -m unit tests

@@ -1,10 +1,25 @@
 """One allocator of DDS domains for every ROS test of a run: no two tests of the run share
 a domain (a node a test left behind, a transient-local sample, a recorder, cannot reach
-another test), and runs in different processes start in different blocks."""
+another test). The pytest-xdist workers of one run take disjoint blocks (by worker
+number); runs in different processes otherwise start in different blocks (by pid)."""
 import os
 
-_BLOCK = 70
-_BASE = 1 + (os.getpid() % 3) * _BLOCK  # domains 1..210 (Fast DDS takes up to 232)
+_DOMAINS = 210  # domains 1..210 (Fast DDS takes up to 232)
+
+
+def _block() -> tuple[int, int]:
+    """(first domain, size) of this process's block."""
+    worker = os.environ.get('PYTEST_XDIST_WORKER', '')  # gw0, gw1, ... under xdist
+    if worker.startswith('gw'):
+        count = max(int(os.environ.get('PYTEST_XDIST_WORKER_COUNT', '1')), 1)
+        size = _DOMAINS // count
+        if size < 8:
+            raise RuntimeError(f'{count} xdist workers leave {size} DDS domains each: use fewer')
+        return 1 + int(worker[2:]) % count * size, size
+    return 1 + (os.getpid() % 3) * 70, 70
+
+
+_BASE, _BLOCK = _block()
 _COUNT = [0]
 
 
