@@ -653,7 +653,7 @@ def _run_processes(settings, args, domain_id, timeout_s, log_dir: Path | None = 
                         continue
                     raise RuntimeError(f'the plant finished, but {DRAIN_S} s later the '
                                        f'monitor still misses samples: '
-                                       f'{_missing_text(monitor)}')
+                                       f'{_missing_text(monitor)}; node logs in {log_dir}')
                 raise RuntimeError(f'{log.stem} exited early ({p.returncode}); its log '
                                    f'{log}:\n{_tail(log)}')
             return False
