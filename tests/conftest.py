@@ -43,7 +43,7 @@ ALONE_TESTS = ('test_heli_fly_view_serves_the_flight',
 
 
 def _alone(item) -> bool:
-    name = item.originalname if hasattr(item, 'originalname') else item.name
+    name = getattr(item, 'originalname', item.name)  # (without its parameters)
     return (Path(item.fspath).name in ALONE_MODULES or name in ALONE_TESTS
             or 'real_time' in name or 'realtime' in name or '[processes]' in item.name)
 

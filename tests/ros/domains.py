@@ -8,15 +8,18 @@ _DOMAINS = 210  # domains 1..210 (Fast DDS takes up to 232)
 
 
 def _block() -> tuple[int, int]:
-    """(first domain, size) of this process's block."""
+    """(first domain, size) of this process's block: _DOMAINS split into one block per
+    xdist worker, else into 3 picked by the pid."""
     worker = os.environ.get('PYTEST_XDIST_WORKER', '')  # gw0, gw1, ... under xdist
     if worker.startswith('gw'):
         count = max(int(os.environ.get('PYTEST_XDIST_WORKER_COUNT', '1')), 1)
-        size = _DOMAINS // count
-        if size < 8:
-            raise RuntimeError(f'{count} xdist workers leave {size} DDS domains each: use fewer')
-        return 1 + int(worker[2:]) % count * size, size
-    return 1 + (os.getpid() % 3) * 70, 70
+        index = int(worker[2:]) % count
+    else:
+        count, index = 3, os.getpid() % 3
+    size = _DOMAINS // count
+    if size < 8:
+        raise RuntimeError(f'{count} xdist workers leave {size} DDS domains each: use fewer')
+    return 1 + index * size, size
 
 
 _BASE, _BLOCK = _block()
