@@ -354,7 +354,7 @@ def test_a_vertical_part_at_max_accel_leaves_no_horizontal_room():
     g = SlowGains.from_parameters(load_node_parameters('heli_slow_ctrl'))
     with warnings.catch_warnings():
         warnings.simplefilter('error')
-        U, cut = _priority(np.array([0.0, 0.0, -g.max_accel]), g.max_accel, g.max_accel, 0.3, g)
-        assert U.tolist() == [0.0, 0.0, -g.max_accel] and not cut
-        U, cut = _priority(np.array([1.0, 0.0, -g.max_accel]), g.max_accel, g.max_accel, 0.3, g)
-        assert U.tolist() == [0.0, 0.0, -g.max_accel] and cut
+        *U, cut = _priority(0.0, 0.0, -g.max_accel, g.max_accel, g.max_accel, 0.3, g)
+        assert U == [0.0, 0.0, -g.max_accel] and not cut
+        *U, cut = _priority(1.0, 0.0, -g.max_accel, g.max_accel, g.max_accel, 0.3, g)
+        assert U == [0.0, 0.0, -g.max_accel] and cut

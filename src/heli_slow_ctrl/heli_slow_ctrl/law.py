@@ -200,19 +200,15 @@ def braking_velocity(distance: float, k: float, decel: float) -> float:
     return math.sqrt(2.0 * decel * (distance - 0.5 * linear))
 
 
-def braking_error(e_N: Sequence[float], gains: SlowGains) -> np.ndarray:
-    """The position error [m; NED] the proportional term acts on: e_N itself, except that
-    with ``gains.braking`` the horizontal part's velocity demand (kp / kd) e of the
-    cascaded form kp e + kd e_dot = kd ((kp / kd) e + e_dot) is the braking-aware one,
-    :func:`braking_velocity` with k = kp / kd and the deceleration gains.braking, along
-    e's horizontal direction. Equal to e_N while the horizontal error is within
-    braking kd^2 / kp^2 (the linear region: small-signal analyses unchanged)."""
-    return np.array(_braking_error3(*(float(v) for v in e_N), gains))
-
-
-def _braking_error3(e0: float, e1: float, e2: float,
-                    gains: SlowGains) -> tuple[float, float, float]:
-    """:func:`braking_error` of the error's components e0, e1, e2 [m; NED] as floats."""
+def braking_error(e0: float, e1: float, e2: float,
+                  gains: SlowGains) -> tuple[float, float, float]:
+    """The position error [m; NED], components e0, e1, e2 as floats, that the proportional
+    term acts on: the error itself, except that with ``gains.braking`` the horizontal
+    part's velocity demand (kp / kd) e of the cascaded form kp e + kd e_dot = kd ((kp / kd)
+    e + e_dot) is the braking-aware one, :func:`braking_velocity` with k = kp / kd and the
+    deceleration gains.braking, along e's horizontal direction. Equal to the error while
+    the horizontal error is within braking kd^2 / kp^2 (the linear region: small-signal
+    analyses unchanged)."""
     if gains.braking is None:
         return e0, e1, e2
     h = math.hypot(e0, e1)
@@ -248,7 +244,7 @@ def pseudo_control(p_N: Sequence[float], v_N: Sequence[float], p_c: Sequence[flo
     max_accel_longitudinal and max_accel_lateral (:func:`_priority`'s ellipse).
     """
     # (per component on floats: the same operations, in the same order, as on arrays)
-    e = _braking_error3(float(p_c[0]) - float(p_N[0]), float(p_c[1]) - float(p_N[1]),
+    e = braking_error(float(p_c[0]) - float(p_N[0]), float(p_c[1]) - float(p_N[1]),
                         float(p_c[2]) - float(p_N[2]), gains)
     kp, kd = gains.kp, gains.kd
     u0, u1, u2 = (kp * e[i] + kd * (float(v_c[i]) - float(v_N[i])) for i in range(3))
@@ -259,12 +255,12 @@ def pseudo_control(p_N: Sequence[float], v_N: Sequence[float], p_c: Sequence[flo
         u2 = u2 + _clip(ki * float(integral[2]), lo, hi)
     cut = False
     if gains.max_total_fb is not None:
-        u0, u1, u2, cut = _priority3(u0, u1, u2, gains.max_vertical_fb, gains.max_total_fb,
+        u0, u1, u2, cut = _priority(u0, u1, u2, gains.max_vertical_fb, gains.max_total_fb,
                                      psi, gains)
     if gains.accel_feedforward:
         u0, u1, u2 = u0 + float(a_c[0]), u1 + float(a_c[1]), u2 + float(a_c[2])
         if gains.max_total_fb is not None:
-            u0, u1, u2, cut2 = _priority3(u0, u1, u2, _vertical_room(a_c, gains),
+            u0, u1, u2, cut2 = _priority(u0, u1, u2, _vertical_room(a_c, gains),
                                           gains.max_accel, psi, gains)
             cut = cut or cut2
     return np.array((u0, u1, u2)), cut
@@ -286,21 +282,13 @@ def _vertical_room(a_c: Sequence[float], gains: SlowGains) -> float:
     return min(gains.max_vertical_fb + abs(float(a_c[2])), gains.max_accel)
 
 
-def _priority(U: np.ndarray, vertical: float, total: float, psi: float = 0.0,
-              gains: SlowGains | None = None) -> tuple[np.ndarray, bool]:
-    """U [m/s^2; NED] with |U_d| <= vertical, then U_h within the ellipse whose semi-axes
-    along and across the heading psi [rad] are room = sqrt(total^2 - U_d^2), each at most
-    gains.max_accel_longitudinal and gains.max_accel_lateral (the circle of radius room
-    without them), scaled onto it keeping its direction; and whether that changed it."""
-    u0, u1, u2, cut = _priority3(*np.asarray(U, dtype=float).tolist(), vertical, total, psi,
-                                 gains)
-    return np.array((u0, u1, u2)), cut
-
-
-def _priority3(u0: float, u1: float, u2: float, vertical: float, total: float, psi: float,
-               gains: SlowGains | None) -> tuple[float, float, float, bool]:
-    """:func:`_priority` of U's components u0, u1, u2 [m/s^2; NED] as floats: (u0, u1, u2,
-    cut)."""
+def _priority(u0: float, u1: float, u2: float, vertical: float, total: float, psi: float,
+              gains: SlowGains | None) -> tuple[float, float, float, bool]:
+    """U = (u0, u1, u2) [m/s^2; NED] as floats with |U_d| <= vertical, then U_h within the
+    ellipse whose semi-axes along and across the heading psi [rad] are room = sqrt(total^2
+    - U_d^2), each at most gains.max_accel_longitudinal and gains.max_accel_lateral (the
+    circle of radius room without them), scaled onto it keeping its direction: (u0, u1,
+    u2, whether that changed it)."""
     cut = abs(u2) > vertical
     u2 = min(max(u2, -vertical), vertical)
     room = math.sqrt(total * total - u2 * u2)
@@ -452,7 +440,7 @@ def path_attitude(x: Sequence[float], ref, att0: Sequence[float], gains: SlowGai
         [float(ref.v[i]) - float(wind[i]) for i in range(3)], ref.psi, gains)
     a_c = tuple(float(v) for v in ref.a)
     if gains.max_accel is not None:  # the path as the limited loop flies it
-        a_c = _priority3(*a_c, _vertical_room(a_c, gains), gains.max_accel, ref.psi, gains)[:3]
+        a_c = _priority(*a_c, _vertical_room(a_c, gains), gains.max_accel, ref.psi, gains)[:3]
     air = air_data(xr, mapping, wind)  # (the same for both passes: only the attitude moves)
     for _ in range(2):
         att, _, _ = invert(a_c, xr, psi_w, theta_w, mapping, wind, beta=beta, free=free,
