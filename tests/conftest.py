@@ -35,7 +35,7 @@ _LEVELS = ('unit', 'closed_loop', 'ros')
 #: workers). Whole modules, and in the others every test whose name says real time or
 #: that flies the graph as four processes (its monitor drains on the wall clock).
 ALONE_MODULES = ('test_realtime_graph.py', 'test_ros2cli.py', 'test_process_faults.py',
-                 'test_fuzz_inputs.py', 'test_commander.py')
+                 'test_fuzz_inputs.py', 'test_commander.py', 'test_lockstep_qos.py')
 ALONE_TESTS = ('test_heli_fly_view_serves_the_flight',
                'test_gnss_outage_and_imu_fault_are_said_on_diagnostics',
                'test_play_republishes_with_clock',
