@@ -26,7 +26,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
     ] + config_files,
-    install_requires=['numpy', 'PyYAML'],
+    install_requires=['numpy', 'numba', 'PyYAML'],
     zip_safe=True,
     maintainer='heli-fc developers',
     maintainer_email='dev@heli-fc.invalid',

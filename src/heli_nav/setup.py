@@ -10,7 +10,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
     ],
-    install_requires=['numpy', 'heli_common', 'heli_ros'],
+    install_requires=['numpy', 'numba', 'heli_common', 'heli_ros'],
     zip_safe=True,
     maintainer='heli-fc developers',
     maintainer_email='dev@heli-fc.invalid',

@@ -28,7 +28,7 @@ ROSDEP = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-y
           'foxglove': 'python3-foxglove-sdk-pip', 'mcap_ros2': 'python3-mcap-ros2-support-pip',
           'rosidl_runtime_py': 'rosidl_runtime_py', 'websockets': 'python3-websockets',
           'mpl_toolkits': 'python3-matplotlib', 'std_srvs': 'std_srvs',
-          'ruckig': 'python3-ruckig-pip'}
+          'ruckig': 'python3-ruckig-pip', 'numba': 'python3-numba'}
 STDLIB = set(sys.stdlib_module_names)
 
 

@@ -470,3 +470,26 @@ def test_update_reports():
     assert mag.accepted and mag.dof == 3
     old = filt.update_gnss(t - 2 * 10 ** 9, truth.p[-1], truth.v[-1])
     assert not old.accepted and old.reason.startswith('no buffered state')
+
+
+def test_the_compiled_mechanisation_is_the_interpreted_one_bit_for_bit():
+    """heli_common.jit compiles with Python's float semantics: each compiled piece of the
+    mechanisation equals its source interpreted (py_func) exactly, on random samples at
+    small and large delta angles (both branches of the Jacobian's series)."""
+    from heli_nav import filter as nf
+    rng = np.random.default_rng(3)
+
+    def v3(scale):
+        return tuple(rng.normal(0.0, scale, 3).tolist())
+
+    for k in range(200):
+        scale = 0.05 if k % 2 else 5.0  # delta angles below and above the series' 1e-2
+        a, b, c = v3(1.0), v3(1.0), float(rng.normal())
+        q = tuple((np.array(rng.normal(0.0, 1.0, 4)) / 2.0).tolist())
+        phi = v3(scale * DT)
+        for f, args in ((nf._cross, (a, b)), (nf._add, (a, b, c)), (nf._rotate, (q, a)),
+                        (nf._quat_exp, phi), (nf._increment, phi)):
+            assert f(*args) == f.py_func(*args), f.__name__
+        args = (DT, v3(scale), (*v3(2.0)[:2], -G), tuple(rng.normal(0.0, 0.01, 6).tolist()),
+                v3(scale), v3(scale), v3(scale * DT), LEVER)
+        assert nf._strapdown(*args) == nf._strapdown.py_func(*args)

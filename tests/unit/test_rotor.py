@@ -566,3 +566,67 @@ def test_ground_contact(rp):
     banked[rt.Q0:rt.Q3 + 1] = rt.quaternion_from_euler(math.radians(60.0), 0.0, 0.0)
     assert not rt.ground_contact(banked, 10.0 - 0.6 * h, rp)  # skids 0.5 h below the cg
     assert rt.ground_contact(banked, 10.0 - 0.4 * h, rp)
+
+
+# ---------------------------------------------------------------- the compiled core
+def _states(rp, rng, n):
+    """n states about trims at 0-140 kt with rates, flapping and inflow disturbed, and a
+    wind [m/s; NED] and servo positions [rad] for each."""
+    out = []
+    for k in range(n):
+        x, u = rt.trim(rp, TRIM_SPEEDS_KT[k % len(TRIM_SPEEDS_KT)] * KT, rng.uniform(-3, 3))
+        x = np.asarray(x, dtype=float) + rng.normal(0.0, 0.05, rt.EXT_SIZE)
+        x[rt.Q0:rt.Q3 + 1] /= np.linalg.norm(x[rt.Q0:rt.Q3 + 1])
+        out.append((tuple(x.tolist()), tuple((np.asarray(u) + rng.normal(0.0, 0.02, 4))
+                                            .tolist()), tuple(rng.normal(0.0, 5.0, 3).tolist())))
+    return out
+
+
+def test_the_compiled_evaluator_is_the_interpreted_one_bit_for_bit(rp):
+    """numba compiles _evaluate with Python's float semantics (no fast-math, no fused
+    multiply-adds): its derivatives and outputs equal the interpreted source's exactly, at
+    a state and at an RK4 stage."""
+    rng = np.random.default_rng(7)
+    py = rt._evaluate.py_func
+    for x, u, wind in _states(rp, rng, 24):
+        dx = tuple(rng.normal(0.0, 1.0, rt.EXT_SIZE).tolist())
+        for args in ((x, u, wind, x, 0.0, False), (x, u, wind, dx, 0.0025, True)):
+            assert rt._evaluate(rp.hot_array, *args) == py(rp.hot, *args)
+
+
+def test_the_compiled_rk4_step_is_the_interpreted_one_bit_for_bit(rp):
+    """400 steps of rk4_step (compiled) against the same RK4 on the interpreted evaluator:
+    equal to the last bit, the quaternion renormalised the same way."""
+    py = rt._evaluate.py_func
+    dt = 0.005
+
+    def step(x, u, wind):
+        k1, _ = py(rp.hot, x, u, wind, x, 0.0, False)
+        k2, _ = py(rp.hot, x, u, wind, k1, 0.5 * dt, True)
+        k3, _ = py(rp.hot, x, u, wind, k2, 0.5 * dt, True)
+        k4, _ = py(rp.hot, x, u, wind, k3, dt, True)
+        s = dt / 6.0
+        out = [a + s * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)]
+        n = 1.0 / math.sqrt(sum(v * v for v in out[rt.Q0:rt.Q3 + 1]))
+        out[rt.Q0:rt.Q3 + 1] = [v * n for v in out[rt.Q0:rt.Q3 + 1]]
+        return tuple(out)
+
+    x, u = rt.trim(rp, 60 * KT)
+    x, u = tuple(x.tolist()), tuple(u)
+    xc, xp = list(x), x
+    for k in range(400):
+        uk = tuple(c + 0.02 * math.sin(0.05 * k + i) for i, c in enumerate(u))
+        wind = (3.0 * math.sin(0.01 * k), 1.0, 0.0)
+        xc = rt.rk4_step(k * dt, xc, uk, dt, rp, wind)
+        xp = step(xp, uk, wind)
+        assert tuple(xc) == xp, k
+
+
+def test_evaluate_takes_any_float_sequence_and_refuses_a_wrong_length(rp):
+    """The wrappers hand numba one type whatever the caller has (ints, numpy scalars,
+    arrays); a state of the wrong length is a TypeError, not a silent misreading."""
+    x, u = rt.trim(rp, 0.0)
+    ref = rt.derivatives(0.0, x.tolist(), tuple(u), rp)
+    assert rt.derivatives(0.0, x, np.asarray(u), rp, [0, 0, 0]) == ref
+    with pytest.raises(TypeError):
+        rt.derivatives(0.0, x[:-1], u, rp)

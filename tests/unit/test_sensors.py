@@ -182,3 +182,17 @@ def test_skipped_steps_lose_their_samples_not_the_sensors():
             reported.append(r.gnss.t_ns)
     # measured at 0, 0.1 (reported 0.15: skipped), 0.2 (reported 0.25), 0.3 (0.35)
     assert reported == [0, 200_000_000, 300_000_000]
+
+
+def test_the_compiled_imu_truth_is_the_interpreted_one_bit_for_bit():
+    """heli_common.jit compiles with Python's float semantics (libm's sin and cos, no
+    fused multiply-adds): the IMU's truth equals its source interpreted exactly."""
+    from heli_plant import sensors as sm
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        y0, y1 = (tuple(rng.normal(0.0, 2.0, 9).tolist()) for _ in range(2))
+        r = tuple(rng.normal(0.0, 1.0, 3).tolist())
+        args = (y0, y1, 0.005, 9.80665, r)
+        assert sm._imu_truth(*args) == sm._imu_truth.py_func(*args)
+        a = tuple(rng.normal(0.0, 3.0, 6).tolist())
+        assert sm._to_body(*a) == sm._to_body.py_func(*a)

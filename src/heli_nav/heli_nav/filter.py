@@ -1,5 +1,6 @@
 """Error-state Kalman filter (ESKF): strapdown INS mechanisation driven by the IMU, corrected by
-GNSS position and velocity, barometric altitude and the magnetometer. ROS-free, numpy only.
+GNSS position and velocity, barometric altitude and the magnetometer. ROS-free: numpy, and
+numba for the mechanisation's scalar arithmetic (heli_common.jit, bit for bit as interpreted).
 
 Conventions
 -----------
@@ -53,7 +54,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import types
 
+from heli_common.jit import F64, compiled, floats
 from heli_common.lowpass import LowPass2
 from heli_common.rotations import L_BI, euler_from_elements, wrap_pi
 from heli_common.state import ATT, POS, RATES, RIGID_BODY_SIZE, VEL
@@ -70,6 +73,7 @@ _I3 = np.eye(3)
 assert (POS, VEL, ATT, RATES) == tuple(slice(3 * i, 3 * i + 3) for i in range(4))
 assert RIGID_BODY_SIZE == 12
 _I15 = np.eye(ERROR_SIZE)
+_V3, _Q4 = floats(3), floats(4)  # the compiled functions' vectors and quaternions
 
 
 @dataclass(frozen=True)
@@ -309,26 +313,14 @@ class NavFilter:
         gx, gy, gz = float(gyro[0]), float(gyro[1]), float(gyro[2])
         if self._gyro_end is None:  # the first sample: no rate history, take its mean
             self._gyro = self._gyro_end = (gx, gy, gz)
-        bx, by, bz, bax, bay, baz = self._biases.tolist()
-        g0, g1, g2 = self._gyro
-        e0, e1, e2 = self._gyro_end
-        w = (gx - bx, gy - by, gz - bz)
-        gyro_end = (1.5 * gx - 0.5 * g0, 1.5 * gy - 0.5 * g1, 1.5 * gz - 0.5 * g2)  # extrapolated
-        d_theta = (w[0] * dt, w[1] * dt, w[2] * dt)
-        phi = _add(d_theta, _cross(self._d_theta, d_theta), 1.0 / 12.0)  # coning corrected
-        dq, J = _increment(*phi)
-        # lever arm: the interval mean of alpha x r + w x (w x r) in body axes,
-        # J^-1 (Exp(phi) (w_end x r) - w_start x r) / dt
-        r = self._lever
-        w_end = (gyro_end[0] - bx, gyro_end[1] - by, gyro_end[2] - bz)
-        d = _add(_rotate(dq, _cross(w_end, r)), _cross((e0 - bx, e1 - by, e2 - bz), r), -1.0)
-        c = _add(_add(d, _cross(phi, d), -0.5), _cross(phi, _cross(phi, d)), 1.0 / 12.0)
-        fx, fy, fz = float(accel[0]) - bax, float(accel[1]) - bay, float(accel[2]) - baz
-        k = 1.0 / dt
-        u = np.array((*w, fx - k * c[0], fy - k * c[1], fz - k * c[2]))  # rates, f_cg
+        u, gyro_end, d_theta, dq, J = _strapdown(
+            dt, (gx, gy, gz), (float(accel[0]), float(accel[1]), float(accel[2])),
+            tuple(self._biases.tolist()), self._gyro, self._gyro_end, self._d_theta,
+            self._lever)
+        u = np.array(u)  # rates, f_cg
         self._lp.step(u)
         # (ndarray.dot: the BLAS product @ calls, with less overhead at these sizes)
-        M = self._R.dot(J)
+        M = self._R.dot(_matrix3(*J))
         ax, ay, az = M.dot(u[3:6]).tolist()  # mean NED specific force at the cg
         px, py, pz, vx, vy, vz = self._pv
         dvx, dvy, dvz = ax * dt, ay * dt, (az + G) * dt
@@ -527,6 +519,7 @@ def _inverse(S: np.ndarray) -> np.ndarray:
     return np.linalg.inv(S)
 
 
+@compiled(_V3(_V3, _V3))
 def _cross(a, b) -> tuple[float, float, float]:
     """a x b of two 3-vectors of floats."""
     a0, a1, a2 = a
@@ -534,11 +527,13 @@ def _cross(a, b) -> tuple[float, float, float]:
     return (a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
 
 
+@compiled(_V3(_V3, _V3, F64))
 def _add(a, b, k: float) -> tuple[float, float, float]:
     """a + k b of two 3-vectors of floats."""
     return (a[0] + k * b[0], a[1] + k * b[1], a[2] + k * b[2])
 
 
+@compiled(_V3(_Q4, _V3))
 def _rotate(q, v) -> tuple[float, float, float]:
     """The 3-vector v rotated by the unit quaternion q (w, x, y, z): q v q*."""
     w, x, y, z = q
@@ -553,6 +548,7 @@ def _skew(a) -> np.ndarray:
     return np.array([[0.0, -a2, a1], [a2, 0.0, -a0], [-a1, a0, 0.0]])
 
 
+@compiled(_Q4(F64, F64, F64))
 def _quat_exp(rx: float, ry: float, rz: float):
     """The unit quaternion (w, x, y, z) of a rotation vector r [rad]."""
     th2 = rx * rx + ry * ry + rz * rz
@@ -561,9 +557,10 @@ def _quat_exp(rx: float, ry: float, rz: float):
     return (math.cos(0.5 * th), h * rx, h * ry, h * rz)
 
 
+@compiled(types.Tuple((_Q4, floats(9)))(F64, F64, F64))
 def _increment(rx: float, ry: float, rz: float):
-    """(quaternion Exp(r) as (w, x, y, z), left Jacobian J(r) (3, 3) = int_0^1 Exp(s r) ds) of
-    a rotation vector r [rad]."""
+    """(quaternion Exp(r) as (w, x, y, z), left Jacobian J(r) = int_0^1 Exp(s r) ds, its nine
+    elements row by row) of a rotation vector r [rad]."""
     th2 = rx * rx + ry * ry + rz * rz
     if th2 < 1e-4:  # Taylor series, truncation < 1e-17
         a = 0.5 - th2 / 24.0 + th2 * th2 / 720.0
@@ -573,10 +570,42 @@ def _increment(rx: float, ry: float, rz: float):
         a = (1.0 - math.cos(th)) / th2
         b = (th - math.sin(th)) / (th2 * th)
     c = 1.0 - b * th2
-    J = _matrix3(c + b * rx * rx, b * rx * ry - a * rz, b * rx * rz + a * ry,
-                 b * rx * ry + a * rz, c + b * ry * ry, b * ry * rz - a * rx,
-                 b * rx * rz - a * ry, b * ry * rz + a * rx, c + b * rz * rz)
+    J = (c + b * rx * rx, b * rx * ry - a * rz, b * rx * rz + a * ry,
+         b * rx * ry + a * rz, c + b * ry * ry, b * ry * rz - a * rx,
+         b * rx * rz - a * ry, b * ry * rz + a * rx, c + b * rz * rz)
     return _quat_exp(rx, ry, rz), J
+
+
+@compiled(types.Tuple((floats(6), _V3, _V3, _Q4, floats(9)))(
+    F64, _V3, _V3, floats(6), _V3, _V3, _V3, _V3))
+def _strapdown(dt, gyro, accel, biases, gyro_prev, gyro_end_prev, d_theta_prev, lever):
+    """The scalar part of propagate's mechanisation (module docstring), compiled
+    (heli_common.jit). dt [s]; gyro [rad/s; FRD] and accel [m/s^2; FRD]: the sample's
+    interval means; biases: b_g [rad/s] then b_a [m/s^2; FRD]; gyro_prev [rad/s; FRD]: the
+    last sample's mean; gyro_end_prev [rad/s; FRD]: the rate extrapolated to its end;
+    d_theta_prev [rad; FRD]: its bias-corrected delta angle; lever [m; FRD]: the IMU's
+    position from the cg. Returns (u: the bias-corrected rates [rad/s] and f_cg [m/s^2],
+    FRD; the rate extrapolated to this sample's end [rad/s]; its delta angle [rad];
+    Exp(phi) (w, x, y, z); J(phi), row by row)."""
+    gx, gy, gz = gyro
+    bx, by, bz, bax, bay, baz = biases
+    g0, g1, g2 = gyro_prev
+    e0, e1, e2 = gyro_end_prev
+    w = (gx - bx, gy - by, gz - bz)
+    gyro_end = (1.5 * gx - 0.5 * g0, 1.5 * gy - 0.5 * g1, 1.5 * gz - 0.5 * g2)  # extrapolated
+    d_theta = (w[0] * dt, w[1] * dt, w[2] * dt)
+    phi = _add(d_theta, _cross(d_theta_prev, d_theta), 1.0 / 12.0)  # coning corrected
+    dq, J = _increment(phi[0], phi[1], phi[2])
+    # lever arm: the interval mean of alpha x r + w x (w x r) in body axes,
+    # J^-1 (Exp(phi) (w_end x r) - w_start x r) / dt
+    r = lever
+    w_end = (gyro_end[0] - bx, gyro_end[1] - by, gyro_end[2] - bz)
+    d = _add(_rotate(dq, _cross(w_end, r)), _cross((e0 - bx, e1 - by, e2 - bz), r), -1.0)
+    c = _add(_add(d, _cross(phi, d), -0.5), _cross(phi, _cross(phi, d)), 1.0 / 12.0)
+    fx, fy, fz = accel[0] - bax, accel[1] - bay, accel[2] - baz
+    k = 1.0 / dt
+    return ((w[0], w[1], w[2], fx - k * c[0], fy - k * c[1], fz - k * c[2]), gyro_end, d_theta,
+            dq, J)
 
 
 def _quat_mul(a, b):

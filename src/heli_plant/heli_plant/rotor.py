@@ -3,10 +3,13 @@ attitude as a quaternion, a hingeless main rotor (blade-element thrust, Glauert 
 with a dynamic-inflow lag, first-order tip-path-plane flapping, flap-spring hub moments),
 a tail rotor, fuselage drag, tailplane and fin, second-order servos and a transport delay.
 
-ROS-free (numpy and scipy only). The hot path (``derivatives``, ``rk4_step``,
-``servo_step``, ``Delay.push``) works on plain floats and builds no arrays and no
-dataclasses; the constants it needs are derived once per RotorParams (``hot``) and bound
-in a closure (``RotorParams.evaluate``), so a call does no attribute look-ups.
+ROS-free (numpy, scipy and numba). The hot path (``derivatives``, ``rk4_step``,
+``servo_step``, ``Delay.push``) works on plain floats and builds no dataclasses; the
+constants it needs are derived once per RotorParams (``hot``, a tuple of floats). The
+forces and moments (``_evaluate``), the RK4 step (``_rk4``) and the servos are compiled
+(:mod:`heli_common.jit`: at import, cached, with Python's floating-point semantics): the
+compiled step is the interpreted one bit for bit (tested against ``_evaluate.py_func``),
+at about a fifth of its cost.
 
 Frames and signs (as :mod:`heli_common.state`): NED inertial (N), FRD body (B); the
 attitude quaternion ``q = (q0, q1, q2, q3)`` is scalar first and rotates body
@@ -88,9 +91,11 @@ from dataclasses import dataclass, field, fields
 from typing import Sequence
 
 import numpy as np
+from numba import types
 from scipy.optimize import least_squares
 
 from heli_common.config import ConfigError, Section, ros_parameters
+from heli_common.jit import BOOL, F64, compiled, floats
 from heli_common.state import COL, CONTROL_NAMES, CONTROL_SIZE, LAT, LON, PED
 from heli_common.vehicle import (
     DERIVATIVE_NAMES,
@@ -107,6 +112,17 @@ EXT_UNITS = ('m', 'm', 'm', 'm/s', 'm/s', 'm/s', '-', '-', '-', '-', 'rad/s', 'r
              'rad/s', 'rad', 'rad', '-', '-')
 #: Pitt-Peters apparent-mass coefficient of the uniform inflow mode, 8 / (3 pi) [-].
 M11 = 8.0 / (3.0 * math.pi)
+
+# --------------------------------------------------------------------------- compiled core
+#: the number of hot-path constants (RotorParams.hot)
+HOT_SIZE = 55
+_Q4, _B4 = floats(4), types.UniTuple(BOOL, 4)
+_HOT = types.Array(F64, 1, 'C', readonly=True)  # RotorParams.hot_array
+_EVAL_SIG = types.Tuple((floats(EXT_SIZE), floats(18)))(
+    _HOT, floats(EXT_SIZE), _Q4, floats(3), floats(EXT_SIZE), F64, BOOL)
+_SERVO_SIG = types.Tuple((F64, F64, BOOL, BOOL))(floats(6), F64, F64, F64, F64, F64, F64, F64)
+_SERVOS_SIG = types.Tuple((_Q4, _Q4, _B4, _B4))(floats(6), _Q4, _Q4, _Q4, _Q4, _Q4, _Q4, F64)
+_STEP_SIG = F64[::1](_HOT, floats(EXT_SIZE), _Q4, floats(3), F64)
 
 
 # --------------------------------------------------------------------------- params
@@ -130,8 +146,10 @@ class RotorParams:
     fin_height_m (above) [m]; cl_max [-] (both tail surfaces).
     Actuators: servo_wn [rad/s], servo_zeta [-]; delay_s [s] (transport delay).
     Ground: skid_height_m [m] (skid bottom below the cg, body z).
-    hot: the constants of the hot path, derived; evaluate: the hot-path evaluator with
-    them bound (both derived in __post_init__: do not pass them).
+    hot: the constants of the hot path (a tuple of HOT_SIZE floats), derived; hot_array:
+    the same as a read-only array (what the compiled functions take); evaluate: the
+    hot-path evaluator with them bound (all three derived in __post_init__: do not pass
+    them).
     """
 
     mass_kg: float
@@ -178,11 +196,15 @@ class RotorParams:
     delay_s: float
     skid_height_m: float
     hot: tuple = field(init=False, repr=False, compare=False)
+    hot_array: np.ndarray = field(init=False, repr=False, compare=False)
     evaluate: object = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         object.__setattr__(self, 'hot', _hot_constants(self))
-        object.__setattr__(self, 'evaluate', _make_evaluator(self.hot))
+        hot = np.array(self.hot)
+        hot.flags.writeable = False
+        object.__setattr__(self, 'hot_array', hot)
+        object.__setattr__(self, 'evaluate', _make_evaluator(hot))
 
     def __reduce__(self):  # pickle (process pools) without the closure: rebuilt on load
         return (self.__class__, tuple(getattr(self, f.name) for f in fields(self) if f.init))
@@ -210,7 +232,7 @@ class RotorParams:
 
 
 def _hot_constants(rp: RotorParams) -> tuple:
-    """The hot path's constants, in the order ``derivatives`` unpacks them."""
+    """The hot path's constants (HOT_SIZE floats), in the order ``_evaluate`` unpacks them."""
     vt = rp.omega * rp.radius_m
     area = math.pi * rp.radius_m ** 2
     sigma = rp.blades * rp.chord_m / (math.pi * rp.radius_m)
@@ -219,7 +241,7 @@ def _hot_constants(rp: RotorParams) -> tuple:
     gam_ = rp.ixx * rp.izz - rp.ixz ** 2
     vt_t = rp.tr_omega * rp.tr_radius_m
     area_t = math.pi * rp.tr_radius_m ** 2
-    return (
+    hot = (
         1.0 / rp.mass_kg, rp.g,
         rp.ixx, rp.iyy, rp.izz, rp.ixz, rp.izz / gam_, rp.ixz / gam_, rp.ixx / gam_,
         1.0 / rp.iyy,
@@ -243,6 +265,7 @@ def _hot_constants(rp: RotorParams) -> tuple:
         0.5 * rp.rho * rp.fin_area_m2, rp.fin_lift_slope, rp.fin_arm_m, rp.fin_height_m,
         rp.cl_max,
     )
+    return _floats(hot)
 
 
 # --------------------------------------------------------------------------- attitude
@@ -314,178 +337,199 @@ def derivatives(t: float, x: Sequence[float], u: Sequence[float], params: RotorP
     return params.evaluate(x, u, wind, False)
 
 
+#: the scalar outputs of _evaluate, in its order (then specific_force_B, moment_B,
+#: airspeed_mps)
+OUTPUT_NAMES = ('thrust_N', 'ct', 'coning_rad', 'a1_qs_rad', 'b1_qs_rad', 'mu', 'lambda',
+                'torque_Nm', 'power_main_W', 'tail_thrust_N', 'power_tail_W')
+
+
+def _floats(v) -> tuple[float, ...]:
+    """A sequence as the tuple of floats the compiled functions take (one specialisation:
+    ints, numpy scalars and arrays all become floats)."""
+    return tuple(map(float, v))
+
+
 def _make_evaluator(k: tuple):
-    """The hot-path evaluator with the constants k (RotorParams.hot order) bound in a
-    closure: ev(x, u, wind, full) -> xdot, or (xdot, outputs) with full; ev(x, u, wind,
-    full, dx, h): the same at the state x + h dx (an RK4 stage, its elements formed as
-    they are read: no list of it is built; the positions, which ev does not read, left
-    out)."""
+    """RotorParams.evaluate: ev(x, u, wind, full) -> xdot (a list of EXT_SIZE), or (xdot,
+    outputs dict) with full; the compiled _evaluate with the constants k
+    (RotorParams.hot_array) bound."""
+
+    def ev(x, u, wind, full):
+        xs = _floats(x)
+        xdot, o = _evaluate(k, xs, _floats(u), _floats(wind), xs, 0.0, False)
+        if not full:
+            return list(xdot)
+        out = dict(zip(OUTPUT_NAMES, o))
+        out.update(specific_force_B=o[11:14], moment_B=o[14:17], airspeed_mps=o[17])
+        return list(xdot), out
+
+    return ev
+
+
+@compiled(_EVAL_SIG)
+def _evaluate(k, x, u, wind, dx, h, staged):
+    """The hot-path evaluator, compiled (heli_common.jit): the constants k
+    (RotorParams.hot_array), the extended state x (a tuple of EXT_SIZE floats), the servo
+    positions u (4 floats [rad]), the wind (3 floats [m/s; NED]); with staged, at the state
+    x + h dx (an RK4 stage, its elements formed as they are read; the positions, which it
+    does not read, left out). Returns (xdot, outputs): xdot a tuple of EXT_SIZE, outputs
+    the tuple of OUTPUT_NAMES. One source: ``_evaluate.py_func`` is the same code
+    interpreted (the tests compare the two)."""
     (minv, g, ix, iy, iz, ixz, gz, gxz, gx, iyinv,
      om, inv_vt, inv_om, t_per_ct, q_per_cq, cs, ss,
      gam, nu2, inv_tauf, g16, g8, g6, gam_nu2, one_nu2, sigma, sa2, thtw, th0ref,
      xh, zh, khub, d0, d2, kh_prof, om_m11,
      omt_m11, inv_vtt, tt_per_ct, pt_per_cq, sa2t, prof_t, thtref, lt, ht,
      kfus, ktp, atp, ltp, itp, kfn, afn, lfn, hfn, clmax) = k
-    sqrt = math.sqrt
+    (_, _, _, vgn, vge, vgd, e0, e1, e2, e3, p, q, r, a1, b1, lam0, lamt) = x
+    if staged:  # at x + h dx
+        (_, _, _, dvn, dve, dvd, de0, de1, de2, de3, dp, dq, dr, da1, db1, dl0,
+         dlt) = dx
+        vgn, vge, vgd = vgn + h * dvn, vge + h * dve, vgd + h * dvd
+        e0, e1, e2, e3 = e0 + h * de0, e1 + h * de1, e2 + h * de2, e3 + h * de3
+        p, q, r = p + h * dp, q + h * dq, r + h * dr
+        a1, b1, lam0, lamt = a1 + h * da1, b1 + h * db1, lam0 + h * dl0, lamt + h * dlt
+    lat, lon, col, ped = u[0], u[1], u[2], u[3]
+    # attitude: R_NB (body -> NED)
+    r00 = 1.0 - 2.0 * (e2 * e2 + e3 * e3)
+    r01 = 2.0 * (e1 * e2 - e0 * e3)
+    r02 = 2.0 * (e1 * e3 + e0 * e2)
+    r10 = 2.0 * (e1 * e2 + e0 * e3)
+    r11 = 1.0 - 2.0 * (e1 * e1 + e3 * e3)
+    r12 = 2.0 * (e2 * e3 - e0 * e1)
+    r20 = 2.0 * (e1 * e3 - e0 * e2)
+    r21 = 2.0 * (e2 * e3 + e0 * e1)
+    r22 = 1.0 - 2.0 * (e1 * e1 + e2 * e2)
+    an, ae, ad = vgn - wind[0], vge - wind[1], vgd - wind[2]
+    ub = r00 * an + r10 * ae + r20 * ad          # air-relative velocity [m/s; FRD]
+    vb = r01 * an + r11 * ae + r21 * ad
+    wb = r02 * an + r12 * ae + r22 * ad
 
-    def ev(x, u, wind, full, dx=None, h=0.0):
-        (_, _, _, vgn, vge, vgd, e0, e1, e2, e3, p, q, r, a1, b1, lam0, lamt) = x
-        if dx is not None:  # at x + h dx
-            (_, _, _, dvn, dve, dvd, de0, de1, de2, de3, dp, dq, dr, da1, db1, dl0,
-             dlt) = dx
-            vgn, vge, vgd = vgn + h * dvn, vge + h * dve, vgd + h * dvd
-            e0, e1, e2, e3 = e0 + h * de0, e1 + h * de1, e2 + h * de2, e3 + h * de3
-            p, q, r = p + h * dp, q + h * dq, r + h * dr
-            a1, b1, lam0, lamt = a1 + h * da1, b1 + h * db1, lam0 + h * dl0, lamt + h * dlt
-        lat, lon, col, ped = u[0], u[1], u[2], u[3]
-        # attitude: R_NB (body -> NED)
-        r00 = 1.0 - 2.0 * (e2 * e2 + e3 * e3)
-        r01 = 2.0 * (e1 * e2 - e0 * e3)
-        r02 = 2.0 * (e1 * e3 + e0 * e2)
-        r10 = 2.0 * (e1 * e2 + e0 * e3)
-        r11 = 1.0 - 2.0 * (e1 * e1 + e3 * e3)
-        r12 = 2.0 * (e2 * e3 - e0 * e1)
-        r20 = 2.0 * (e1 * e3 - e0 * e2)
-        r21 = 2.0 * (e2 * e3 + e0 * e1)
-        r22 = 1.0 - 2.0 * (e1 * e1 + e2 * e2)
-        an, ae, ad = vgn - wind[0], vge - wind[1], vgd - wind[2]
-        ub = r00 * an + r10 * ae + r20 * ad          # air-relative velocity [m/s; FRD]
-        vb = r01 * an + r11 * ae + r21 * ad
-        wb = r02 * an + r12 * ae + r22 * ad
+    # ---- main rotor: hub velocity in shaft axes, nondimensional
+    uh = ub + q * zh
+    vh = vb + r * xh - p * zh
+    wh = wb - q * xh
+    us = cs * uh + ss * wh
+    ws = cs * wh - ss * uh
+    mux = us * inv_vt
+    muy = vh * inv_vt
+    lam = lam0 - ws * inv_vt                      # total inflow through the shaft plane
+    wx = -(cs * p + ss * r) * inv_om              # hub rates, aft-right-up hub axes, per Omega
+    wy = q * inv_om
+    th0 = th0ref + col
+    ca1 = lat                                     # A1 (lateral cyclic)
+    cb1 = -lon                                    # B1 (longitudinal cyclic)
+    mx2, my2, mxy = mux * mux, muy * muy, mux * muy
+    m2 = mx2 + my2
+    cyc = ca1 * muy + cb1 * mux
+    rat = mux * wx - muy * wy
+    # thrust coefficient (blade element, harmonic average)
+    ct = sa2 * (th0 * (0.5 * m2 + 0.3333333333333333) + thtw * 0.25 * (m2 + 1.0)
+                - 0.5 * (cyc + lam) - 0.25 * rat)
+    # quasi-static coning
+    a0 = gam_nu2 * (th0 * 0.125 * (1.0 + m2) + thtw * (0.1 + m2 * 0.08333333333333333)
+                    - (lam + cyc) * 0.16666666666666666 - rat * 0.08333333333333333)
+    # quasi-steady first-harmonic flapping: c11 a1 + c12 b1 = -fc, c21 a1 + c22 b1 = -fs
+    d2m = my2 - mx2
+    g8m = g8 * mxy
+    c11 = one_nu2 - g8m
+    c12 = g16 * (d2m - 2.0)
+    c21 = g16 * (d2m + 2.0)
+    c22 = one_nu2 + g8m
+    th_f = gam * (th0 * 0.3333333333333333 + 0.25 * (thtw - lam))
+    ga0 = g6 * a0
+    fc = (g16 * ca1 * (m2 + 2.0 * my2 + 2.0) + g8m * cb1 + ga0 * mux
+          - th_f * muy - g8 * wy + 2.0 * wx)
+    fs = (g8m * ca1 + g16 * cb1 * (m2 + 2.0 * mx2 + 2.0) - ga0 * muy
+          - th_f * mux + g8 * wx + 2.0 * wy)
+    det = 1.0 / (c11 * c22 - c12 * c21)
+    a1_qs = (c12 * fs - c22 * fc) * det
+    b1_qs = (c21 * fc - c11 * fs) * det
+    # inflow (Glauert through the Pitt-Peters lag)
+    vtot = math.sqrt(m2 + lam * lam)
+    lam0_dot = om_m11 * (ct - 2.0 * lam0 * vtot)
+    thrust = ct * t_per_ct
+    delta = d0 + d2 * ct * ct
+    hp = kh_prof * delta
+    nrm = 1.0 / math.sqrt(1.0 + a1 * a1 + b1 * b1)
+    fsx = -thrust * a1 * nrm - hp * us
+    fsy = thrust * b1 * nrm - hp * vh
+    fsz = -thrust * nrm
+    cq = ct * (lam - mux * a1 + muy * b1) + 0.125 * sigma * delta * (1.0 + 3.0 * m2)
+    torque = cq * q_per_cq
+    msx = khub * b1
+    msy = khub * a1
+    fx = cs * fsx - ss * fsz
+    fy = fsy
+    fz = ss * fsx + cs * fsz
+    mx = cs * msx - ss * torque - zh * fy
+    my = msy + zh * fx - xh * fz
+    mz = ss * msx + cs * torque + xh * fy
 
-        # ---- main rotor: hub velocity in shaft axes, nondimensional
-        uh = ub + q * zh
-        vh = vb + r * xh - p * zh
-        wh = wb - q * xh
-        us = cs * uh + ss * wh
-        ws = cs * wh - ss * uh
-        mux = us * inv_vt
-        muy = vh * inv_vt
-        lam = lam0 - ws * inv_vt                      # total inflow through the shaft plane
-        wx = -(cs * p + ss * r) * inv_om              # hub rates, aft-right-up hub axes, per Omega
-        wy = q * inv_om
-        th0 = th0ref + col
-        ca1 = lat                                     # A1 (lateral cyclic)
-        cb1 = -lon                                    # B1 (longitudinal cyclic)
-        mx2, my2, mxy = mux * mux, muy * muy, mux * muy
-        m2 = mx2 + my2
-        cyc = ca1 * muy + cb1 * mux
-        rat = mux * wx - muy * wy
-        # thrust coefficient (blade element, harmonic average)
-        ct = sa2 * (th0 * (0.5 * m2 + 0.3333333333333333) + thtw * 0.25 * (m2 + 1.0)
-                    - 0.5 * (cyc + lam) - 0.25 * rat)
-        # quasi-static coning
-        a0 = gam_nu2 * (th0 * 0.125 * (1.0 + m2) + thtw * (0.1 + m2 * 0.08333333333333333)
-                        - (lam + cyc) * 0.16666666666666666 - rat * 0.08333333333333333)
-        # quasi-steady first-harmonic flapping: c11 a1 + c12 b1 = -fc, c21 a1 + c22 b1 = -fs
-        d2m = my2 - mx2
-        g8m = g8 * mxy
-        c11 = one_nu2 - g8m
-        c12 = g16 * (d2m - 2.0)
-        c21 = g16 * (d2m + 2.0)
-        c22 = one_nu2 + g8m
-        th_f = gam * (th0 * 0.3333333333333333 + 0.25 * (thtw - lam))
-        ga0 = g6 * a0
-        fc = (g16 * ca1 * (m2 + 2.0 * my2 + 2.0) + g8m * cb1 + ga0 * mux
-              - th_f * muy - g8 * wy + 2.0 * wx)
-        fs = (g8m * ca1 + g16 * cb1 * (m2 + 2.0 * mx2 + 2.0) - ga0 * muy
-              - th_f * mux + g8 * wx + 2.0 * wy)
-        det = 1.0 / (c11 * c22 - c12 * c21)
-        a1_qs = (c12 * fs - c22 * fc) * det
-        b1_qs = (c21 * fc - c11 * fs) * det
-        # inflow (Glauert through the Pitt-Peters lag)
-        vtot = sqrt(m2 + lam * lam)
-        lam0_dot = om_m11 * (ct - 2.0 * lam0 * vtot)
-        thrust = ct * t_per_ct
-        delta = d0 + d2 * ct * ct
-        hp = kh_prof * delta
-        nrm = 1.0 / sqrt(1.0 + a1 * a1 + b1 * b1)
-        fsx = -thrust * a1 * nrm - hp * us
-        fsy = thrust * b1 * nrm - hp * vh
-        fsz = -thrust * nrm
-        cq = ct * (lam - mux * a1 + muy * b1) + 0.125 * sigma * delta * (1.0 + 3.0 * m2)
-        torque = cq * q_per_cq
-        msx = khub * b1
-        msy = khub * a1
-        fx = cs * fsx - ss * fsz
-        fy = fsy
-        fz = ss * fsx + cs * fsz
-        mx = cs * msx - ss * torque - zh * fy
-        my = msy + zh * fx - xh * fz
-        mz = ss * msx + cs * torque + xh * fy
+    # ---- tail rotor at (-lt, 0, -ht), thrust along +y
+    utr = ub - q * ht
+    vtr = vb - r * lt + p * ht
+    wtr = wb + q * lt
+    mut2 = (utr * utr + wtr * wtr) * inv_vtt * inv_vtt
+    lamt_tot = lamt + vtr * inv_vtt
+    ctt = sa2t * ((thtref - ped) * (0.3333333333333333 + 0.5 * mut2) - 0.5 * lamt_tot)
+    lamt_dot = omt_m11 * (ctt - 2.0 * lamt * math.sqrt(mut2 + lamt_tot * lamt_tot))
+    ttr = ctt * tt_per_ct
+    fy += ttr
+    mx += ht * ttr
+    mz -= lt * ttr
 
-        # ---- tail rotor at (-lt, 0, -ht), thrust along +y
-        utr = ub - q * ht
-        vtr = vb - r * lt + p * ht
-        wtr = wb + q * lt
-        mut2 = (utr * utr + wtr * wtr) * inv_vtt * inv_vtt
-        lamt_tot = lamt + vtr * inv_vtt
-        ctt = sa2t * ((thtref - ped) * (0.3333333333333333 + 0.5 * mut2) - 0.5 * lamt_tot)
-        lamt_dot = omt_m11 * (ctt - 2.0 * lamt * sqrt(mut2 + lamt_tot * lamt_tot))
-        ttr = ctt * tt_per_ct
-        fy += ttr
-        mx += ht * ttr
-        mz -= lt * ttr
+    # ---- fuselage drag (isotropic flat plate)
+    vair = math.sqrt(ub * ub + vb * vb + wb * wb)
+    kf = kfus * vair
+    fx -= kf * ub
+    fy -= kf * vb
+    fz -= kf * wb
+    # ---- tailplane at (-ltp, 0, 0): lift in the x-z plane
+    wtp = wb + q * ltp
+    v2 = ub * ub + wtp * wtp
+    if v2 > 1e-6:
+        vt_ = math.sqrt(v2)
+        cl = atp * (wtp / vt_ + itp)
+        cl = clmax if cl > clmax else -clmax if cl < -clmax else cl
+        lift = ktp * v2 * cl
+        ftx, ftz = lift * wtp / vt_, -lift * ub / vt_
+        fx += ftx
+        fz += ftz
+        my += ltp * ftz
+    # ---- fin at (-lfn, 0, -hfn): side force
+    ufn = ub - q * hfn
+    vfn = vb - r * lfn + p * hfn
+    v2 = ufn * ufn + vfn * vfn
+    if v2 > 1e-6:
+        vt_ = math.sqrt(v2)
+        cy = -afn * vfn / vt_
+        cy = clmax if cy > clmax else -clmax if cy < -clmax else cy
+        ffy = kfn * v2 * cy
+        fy += ffy
+        mx += hfn * ffy
+        mz -= lfn * ffy
 
-        # ---- fuselage drag (isotropic flat plate)
-        vair = sqrt(ub * ub + vb * vb + wb * wb)
-        kf = kfus * vair
-        fx -= kf * ub
-        fy -= kf * vb
-        fz -= kf * wb
-        # ---- tailplane at (-ltp, 0, 0): lift in the x-z plane
-        wtp = wb + q * ltp
-        v2 = ub * ub + wtp * wtp
-        if v2 > 1e-6:
-            vt_ = sqrt(v2)
-            cl = atp * (wtp / vt_ + itp)
-            cl = clmax if cl > clmax else -clmax if cl < -clmax else cl
-            lift = ktp * v2 * cl
-            ftx, ftz = lift * wtp / vt_, -lift * ub / vt_
-            fx += ftx
-            fz += ftz
-            my += ltp * ftz
-        # ---- fin at (-lfn, 0, -hfn): side force
-        ufn = ub - q * hfn
-        vfn = vb - r * lfn + p * hfn
-        v2 = ufn * ufn + vfn * vfn
-        if v2 > 1e-6:
-            vt_ = sqrt(v2)
-            cy = -afn * vfn / vt_
-            cy = clmax if cy > clmax else -clmax if cy < -clmax else cy
-            ffy = kfn * v2 * cy
-            fy += ffy
-            mx += hfn * ffy
-            mz -= lfn * ffy
-
-        # ---- rigid body (Eq. 2 with the quaternion; Eq. 4 with Ixz)
-        fx *= minv
-        fy *= minv
-        fz *= minv
-        vn_dot = r00 * fx + r01 * fy + r02 * fz
-        ve_dot = r10 * fx + r11 * fy + r12 * fz
-        vd_dot = r20 * fx + r21 * fy + r22 * fz + g
-        lb = mx + ixz * p * q - (iz - iy) * q * r
-        nb = mz - ixz * q * r - (iy - ix) * p * q
-        p_dot = gz * lb + gxz * nb
-        r_dot = gxz * lb + gx * nb
-        q_dot = (my - (ix - iz) * p * r - ixz * (p * p - r * r)) * iyinv
-        xdot = [vgn, vge, vgd, vn_dot, ve_dot, vd_dot,
-                -0.5 * (e1 * p + e2 * q + e3 * r), 0.5 * (e0 * p + e2 * r - e3 * q),
-                0.5 * (e0 * q - e1 * r + e3 * p), 0.5 * (e0 * r + e1 * q - e2 * p),
-                p_dot, q_dot, r_dot,
-                (a1_qs - a1) * inv_tauf, (b1_qs - b1) * inv_tauf, lam0_dot, lamt_dot]
-        if not full:
-            return xdot
-        return xdot, {
-            'thrust_N': thrust, 'ct': ct, 'coning_rad': a0, 'a1_qs_rad': a1_qs, 'b1_qs_rad': b1_qs,
-            'mu': sqrt(m2), 'lambda': lam, 'torque_Nm': torque,
-            'power_main_W': torque * om, 'tail_thrust_N': ttr,
-            'power_tail_W': (ctt * lamt_tot + prof_t * (1.0 + 3.0 * mut2)) * pt_per_cq,
-            'specific_force_B': (fx, fy, fz), 'moment_B': (mx, my, mz), 'airspeed_mps': vair,
-        }
-
-    return ev
+    # ---- rigid body (Eq. 2 with the quaternion; Eq. 4 with Ixz)
+    fx *= minv
+    fy *= minv
+    fz *= minv
+    vn_dot = r00 * fx + r01 * fy + r02 * fz
+    ve_dot = r10 * fx + r11 * fy + r12 * fz
+    vd_dot = r20 * fx + r21 * fy + r22 * fz + g
+    lb = mx + ixz * p * q - (iz - iy) * q * r
+    nb = mz - ixz * q * r - (iy - ix) * p * q
+    p_dot = gz * lb + gxz * nb
+    r_dot = gxz * lb + gx * nb
+    q_dot = (my - (ix - iz) * p * r - ixz * (p * p - r * r)) * iyinv
+    xdot = (vgn, vge, vgd, vn_dot, ve_dot, vd_dot,
+            -0.5 * (e1 * p + e2 * q + e3 * r), 0.5 * (e0 * p + e2 * r - e3 * q),
+            0.5 * (e0 * q - e1 * r + e3 * p), 0.5 * (e0 * r + e1 * q - e2 * p),
+            p_dot, q_dot, r_dot,
+            (a1_qs - a1) * inv_tauf, (b1_qs - b1) * inv_tauf, lam0_dot, lamt_dot)
+    return xdot, (thrust, ct, a0, a1_qs, b1_qs, math.sqrt(m2), lam, torque, torque * om, ttr,
+                  (ctt * lamt_tot + prof_t * (1.0 + 3.0 * mut2)) * pt_per_cq,
+                  fx, fy, fz, mx, my, mz, vair)
 
 
 def outputs(x: Sequence[float], u: Sequence[float], params: RotorParams,
@@ -503,14 +547,22 @@ def rk4_step(t: float, x: Sequence[float], u: Sequence[float], dt: float, params
              wind: Sequence[float] = (0.0, 0.0, 0.0)) -> list[float]:
     """One fixed RK4 step of length dt [s], controls u [rad] and wind [m/s; NED] held;
     the quaternion is renormalised at the end. Returns the extended state at t + dt."""
-    ev = params.evaluate
-    k1 = ev(x, u, wind, False)
+    return _rk4(params.hot_array, _floats(x), _floats(u), _floats(wind), float(dt)).tolist()
+
+
+@compiled(_STEP_SIG)
+def _rk4(k, x, u, wind, dt):
+    """rk4_step's arithmetic, compiled: k (RotorParams.hot_array), x (EXT_SIZE floats), u (4
+    [rad]), wind (3 [m/s; NED]), dt [s]. Returns the state at t + dt (an array)."""
+    k1, _ = _evaluate(k, x, u, wind, x, 0.0, False)
     h = 0.5 * dt
-    k2 = ev(x, u, wind, False, k1, h)  # at x + h k1
-    k3 = ev(x, u, wind, False, k2, h)
-    k4 = ev(x, u, wind, False, k3, dt)
+    k2, _ = _evaluate(k, x, u, wind, k1, h, True)  # at x + h k1
+    k3, _ = _evaluate(k, x, u, wind, k2, h, True)
+    k4, _ = _evaluate(k, x, u, wind, k3, dt, True)
     s = dt / 6.0
-    out = [a + s * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)]
+    out = np.empty(EXT_SIZE)
+    for i in range(EXT_SIZE):
+        out[i] = x[i] + s * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
     e0, e1, e2, e3 = out[6], out[7], out[8], out[9]
     n = 1.0 / math.sqrt(e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3)
     out[6], out[7], out[8], out[9] = e0 * n, e1 * n, e2 * n, e3 * n
@@ -546,36 +598,53 @@ def servo_step(pos: Sequence[float], rate: Sequence[float], cmd: Sequence[float]
     the travel (command or position) or the rate limit clipped. A non-finite command is a
     ValueError.
     """
-    f00, f01, f10, f11, g0, g1 = servo_transition(params.servo_wn, params.servo_zeta, dt)
-    p_out, r_out, travel, limited = [], [], [], []
-    isfinite = math.isfinite
-    for i, c, x0, v0, lo, hi, rmax in zip(range(CONTROL_SIZE), cmd, pos, rate, vehicle.u_min,
-                                          vehicle.u_max, vehicle.u_rate_max):
-        if not isfinite(c):
-            raise ValueError(f'control command {CONTROL_NAMES[i]!r} is not finite: {c}')
-        cc = lo if c < lo else hi if c > hi else c
-        x1 = f00 * x0 + f01 * v0 + g0 * cc
-        v1 = f10 * x0 + f11 * v0 + g1 * cc
-        step = rmax * dt
-        move = x1 - x0
-        rl = False
-        if move > step or move < -step:
-            move = step if move > 0.0 else -step
-            rl = True
-        if v1 > rmax or v1 < -rmax:
-            v1 = rmax if v1 > 0.0 else -rmax
-            rl = True
-        x1 = x0 + move
-        tv = cc != c
-        if x1 > hi or x1 < lo:
-            x1 = hi if x1 > hi else lo
-            v1 = 0.0
-            tv = True
-        p_out.append(x1)
-        r_out.append(v1)
-        travel.append(tv)
-        limited.append(rl)
-    return tuple(p_out), tuple(r_out), tuple(travel), tuple(limited)
+    if not math.isfinite(sum(cmd)):  # (a finite sum: every command finite)
+        for i in range(CONTROL_SIZE):
+            if not math.isfinite(cmd[i]):
+                raise ValueError(f'control command {CONTROL_NAMES[i]!r} is not finite: '
+                                 f'{cmd[i]}')
+    return _servos(servo_transition(params.servo_wn, params.servo_zeta, dt), _floats(pos),
+                   _floats(rate), _floats(cmd), _floats(vehicle.u_min),
+                   _floats(vehicle.u_max), _floats(vehicle.u_rate_max), float(dt))
+
+
+@compiled(_SERVO_SIG)
+def _servo(f, c, x0, v0, lo, hi, rmax, dt):
+    """One servo over dt [s], compiled: f the transition (servo_transition), c the
+    command [rad], x0 [rad] and v0 [rad/s] its state, lo, hi [rad] the travel, rmax
+    [rad/s] the rate limit. Returns (position [rad], rate [rad/s], travel clipped, rate
+    limited)."""
+    f00, f01, f10, f11, g0, g1 = f
+    cc = lo if c < lo else hi if c > hi else c
+    x1 = f00 * x0 + f01 * v0 + g0 * cc
+    v1 = f10 * x0 + f11 * v0 + g1 * cc
+    step = rmax * dt
+    move = x1 - x0
+    rl = False
+    if move > step or move < -step:
+        move = step if move > 0.0 else -step
+        rl = True
+    if v1 > rmax or v1 < -rmax:
+        v1 = rmax if v1 > 0.0 else -rmax
+        rl = True
+    x1 = x0 + move
+    tv = cc != c
+    if x1 > hi or x1 < lo:
+        x1 = hi if x1 > hi else lo
+        v1 = 0.0
+        tv = True
+    return x1, v1, tv, rl
+
+
+@compiled(_SERVOS_SIG)
+def _servos(f, pos, rate, cmd, lo, hi, rmax, dt):
+    """servo_step's four servos, compiled (their arguments as servo_step's, as tuples)."""
+    a = _servo(f, cmd[0], pos[0], rate[0], lo[0], hi[0], rmax[0], dt)
+    b = _servo(f, cmd[1], pos[1], rate[1], lo[1], hi[1], rmax[1], dt)
+    c = _servo(f, cmd[2], pos[2], rate[2], lo[2], hi[2], rmax[2], dt)
+    d = _servo(f, cmd[3], pos[3], rate[3], lo[3], hi[3], rmax[3], dt)
+    return ((a[0], b[0], c[0], d[0]), (a[1], b[1], c[1], d[1]), (a[2], b[2], c[2], d[2]),
+            (a[3], b[3], c[3], d[3]))
 
 
 class Delay:

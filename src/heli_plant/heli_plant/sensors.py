@@ -1,7 +1,8 @@
 """The flight-control computer's sensors simulated from the plant's true state: an IMU
 (rate gyros and accelerometers), a GNSS receiver, a barometer and a magnetometer, each
-with its noise, biases and (GNSS) latency, seeded and reproducible. numpy only. Their
-figures, schedule and samples: heli_common.sensors.
+with its noise, biases and (GNSS) latency, seeded and reproducible. numpy, and numba for
+the IMU's arithmetic (heli_common.jit). Their figures, schedule and samples:
+heli_common.sensors.
 
 IMU samples are interval means over the plant step that ends at their stamp, as a
 delta-angle / delta-velocity IMU gives them: the rate ``(w(t - dt) + w(t)) / 2`` and the
@@ -19,19 +20,24 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import types
 
 from heli_common.geodesy import isa_pressure
+from heli_common.jit import F64, compiled, floats
 from heli_common.rotations import L_BI
 from heli_common.scenario import Fault
 from heli_common.sensors import GnssFix, ImuSample, Readings, Schedule, SensorSpec
 from heli_common.state import ATT, RATES, VEL, D
 
 _NAN3 = (math.nan, math.nan, math.nan)
+_V3 = floats(3)
 _P, _V, _A = RATES.start, VEL.start, ATT.start  # where the rates, velocity, attitude start
+assert (_V, _A, _P) == (3, 6, 9)  # (_imu_truth takes them as one block, x[3:12])
 #: IMU noise draws made at a time (the stream is the same whatever the block)
 _BLOCK = 2048
 
 
+@compiled(_V3(F64, F64, F64, F64, F64, F64))
 def _to_body(phi: float, theta: float, psi: float, a0: float, a1: float,
              a2: float) -> tuple[float, float, float]:
     """L_BI(phi, theta, psi) @ (a0, a1, a2): NED components to FRD (plain floats)."""
@@ -44,8 +50,28 @@ def _to_body(phi: float, theta: float, psi: float, a0: float, a1: float,
     return ct * h - st * a2, cf * c + sf * z, -sf * c + cf * z
 
 
+@compiled(_V3(_V3, _V3))
 def _cross(a, b) -> tuple[float, float, float]:
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+@compiled(types.Tuple((_V3, _V3))(floats(9), floats(9), F64, F64, _V3))
+def _imu_truth(y_prev, y, dt, g, r):
+    """SensorSuite.imu_truth's arithmetic, compiled (heli_common.jit): y_prev and y the
+    states' velocity [m/s; NED], Euler angles [rad] and rates [rad/s; FRD] (x[3:12]) at the
+    step's start and end, dt [s], g [m/s^2], r the lever arm [m; FRD]."""
+    V, A, P, Q, R = 0, 3, 6, 7, 8
+    inv = 1.0 / dt
+    w = (0.5 * (y_prev[P] + y[P]), 0.5 * (y_prev[Q] + y[Q]), 0.5 * (y_prev[R] + y[R]))
+    alpha = ((y[P] - y_prev[P]) * inv, (y[Q] - y_prev[Q]) * inv, (y[R] - y_prev[R]) * inv)
+    a = ((y[V] - y_prev[V]) * inv, (y[V + 1] - y_prev[V + 1]) * inv,
+         (y[V + 2] - y_prev[V + 2]) * inv - g)
+    f0 = _to_body(y_prev[A], y_prev[A + 1], y_prev[A + 2], a[0], a[1], a[2])
+    f1 = _to_body(y[A], y[A + 1], y[A + 2], a[0], a[1], a[2])
+    t1, t2 = _cross(alpha, r), _cross(w, _cross(w, r))
+    f = (0.5 * (f0[0] + f1[0]) + t1[0] + t2[0], 0.5 * (f0[1] + f1[1]) + t1[1] + t2[1],
+         0.5 * (f0[2] + f1[2]) + t1[2] + t2[2])
+    return w, f
 
 
 class SensorSuite:
@@ -62,7 +88,7 @@ class SensorSuite:
                  faults: tuple[Fault, ...] = (), seed: int | None = None):
         self.spec, self.schedule = spec, Schedule(spec, plant_ns)
         self.dt = plant_ns * 1e-9
-        self.g = gravity
+        self.g = float(gravity)
         streams = np.random.SeedSequence(spec.seed if seed is None else seed).spawn(4)
         self.rng_imu, self.rng_gnss, self.rng_baro, self.rng_mag = (
             np.random.default_rng(q) for q in streams)
@@ -93,19 +119,8 @@ class SensorSuite:
     def imu_truth(self, x_prev, x) -> tuple[tuple, tuple]:
         """(mean body rate [rad/s; FRD], mean specific force at the IMU [m/s^2; FRD]) over
         the step from x_prev to x."""
-        P, Q, R, V, A = _P, _P + 1, _P + 2, _V, _A
-        inv = 1.0 / self.dt
-        w = (0.5 * (x_prev[P] + x[P]), 0.5 * (x_prev[Q] + x[Q]), 0.5 * (x_prev[R] + x[R]))
-        alpha = ((x[P] - x_prev[P]) * inv, (x[Q] - x_prev[Q]) * inv, (x[R] - x_prev[R]) * inv)
-        a = ((x[V] - x_prev[V]) * inv, (x[V + 1] - x_prev[V + 1]) * inv,
-             (x[V + 2] - x_prev[V + 2]) * inv - self.g)
-        f0 = _to_body(x_prev[A], x_prev[A + 1], x_prev[A + 2], *a)
-        f1 = _to_body(x[A], x[A + 1], x[A + 2], *a)
-        r = self.r
-        t1, t2 = _cross(alpha, r), _cross(w, _cross(w, r))
-        f = (0.5 * (f0[0] + f1[0]) + t1[0] + t2[0], 0.5 * (f0[1] + f1[1]) + t1[1] + t2[1],
-             0.5 * (f0[2] + f1[2]) + t1[2] + t2[2])
-        return w, f
+        return _imu_truth(tuple(map(float, x_prev[_V:_P + 3])), tuple(map(float, x[_V:_P + 3])),
+                          self.dt, self.g, self.r)
 
     def sample(self, t_ns: int, x_prev, x) -> Readings:
         """The readings due at t_ns [ns] from the true states x_prev (t_ns - dt) and x
