@@ -3,9 +3,11 @@ inputs), the four together against the batch simulator, timeouts, bad parameters
 non-finite inputs, four processes, and the colcon install layout."""
 import math
 import os
+import queue
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -42,6 +44,8 @@ from heli_traj.node import TrajNode  # noqa: E402
 from heli_traj.smoother import make_horizon, path_of  # noqa: E402
 
 MS = 1_000_000
+#: how long a freshly installed node may take to come up [s] (its first start compiles)
+STARTUP_S = 60.0
 
 
 @pytest.fixture
@@ -512,10 +516,24 @@ def test_colcon_build_installs_each_executable_under_lib_pkg(tmp_path):
     for pkg, exe in [('heli_plant', 'plant_node'), ('heli_fast_ctrl', 'fast_node')]:
         p = subprocess.Popen([str(inst / pkg / 'lib' / pkg / exe)], env=env, cwd=tmp_path,
                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        time.sleep(3.0)
+        # up once it says where its defaults came from; the first start of a fresh
+        # install compiles the plant's and the filter's hot arithmetic first (numba,
+        # heli_common.jit: some seconds, then cached in the install)
+        lines = queue.Queue()
+        threading.Thread(target=lambda: [lines.put(ln) for ln in p.stdout], daemon=True).start()
+        seen, deadline = [], time.monotonic() + STARTUP_S
+        while not any('parameter defaults from' in ln for ln in seen):
+            try:
+                seen.append(lines.get(timeout=max(deadline - time.monotonic(), 0.0)))
+            except queue.Empty:
+                p.kill()
+                pytest.fail(f'{exe} not up within {STARTUP_S} s: {"".join(seen)}')
         p.send_signal(signal.SIGINT)
-        text, _ = p.communicate(timeout=10)
-        assert p.returncode == 0, text
+        assert p.wait(timeout=10) == 0, ''.join(seen)
+        time.sleep(0.2)  # the reader's last lines
+        while not lines.empty():
+            seen.append(lines.get())
+        text = ''.join(seen)
         assert 'parameter defaults from' in text and str(inst) in text, text
 
 

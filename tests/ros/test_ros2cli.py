@@ -46,6 +46,13 @@ def ws(tmp_path_factory):
                    str(p) for p in inst.glob('*/lib/python3*/site-packages')),
                PATH=f'{BIN}{os.pathsep}{os.environ["PATH"]}')
     env.pop('HELI_CONFIG_DIR', None)
+    # the first import from a fresh install compiles the hot arithmetic (numba,
+    # heli_common.jit; some seconds, then cached in the install): done once here, as a
+    # user's first start would, so that the discovery timeouts below time discovery
+    warm = subprocess.run([sys.executable, '-c', 'import heli_plant.rotor, heli_plant.sensors, '
+                           'heli_nav.filter'], env=env, capture_output=True, text=True,
+                          timeout=300)
+    assert warm.returncode == 0, warm.stdout + warm.stderr
     yield env, tmp
     subprocess.run([str(ROS2), 'daemon', 'stop'], env=env, capture_output=True, timeout=30)
 
