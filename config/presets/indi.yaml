@@ -58,11 +58,10 @@ heli_fast_ctrl:
       # of the time from k = 1.3.
       effectiveness_scale: [1.6, 1.15, 2.2]
       # the per-axis effectiveness estimate (heli_common.indi): it starts at the scale
-      # above over the margin 1.25 and follows the plant. Measured (rotor plant, estimated
-      # sensing, 200 Monte Carlo samples, heli eval inversion): 0.02 learnt half the
-      # control power in about 25 s of slalom (worst roll error 3.2x nominal); 0.1 within
-      # 2x on seed 1 and on seed 2; 0.3 degrades the slalom at twice the control power
-      adaptation_gain: 0.1
+      # above over the margin 1.25 and follows the plant (measured: the slalom with half
+      # the control power 0.72 m against 1.15 m fixed; the step: 0.05 drifted the pitch
+      # estimate below the truth at half the control power)
+      adaptation_gain: 0.02
     gains:
       mode: gains
       kp: 23.6644

@@ -44,7 +44,7 @@ heli_fast_ctrl:
       - 0.944
       - 0.934
       - 2.057
-      adaptation_gain: 0.1
+      adaptation_gain: 0.02
     gains:
       mode: gains
       kp: 26.165543

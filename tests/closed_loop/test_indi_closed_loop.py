@@ -35,7 +35,7 @@ def slaloms(cdir):
 
 def test_indi_flies_the_slalom_with_the_control_power_off_by_two(slaloms):
     """INDI: every flight ok, nothing saturated for long, and its worst position error over
-    the three is less than half the model-based law's worst (measured: INDI 0.40-0.46 m,
+    the three is less than half the model-based law's worst (measured: INDI 0.39-0.72 m,
     NDI 0.46-2.98 m, the worst both at k = 0.5, the mapping's control power doubled)."""
     for k in (0.5, 1.0, 2.0):
         m = slaloms['indi', k]
@@ -52,7 +52,7 @@ def test_indi_flies_the_slalom_with_the_control_power_off_by_two(slaloms):
 
 def test_adaptive_indi_keeps_the_slalom_within_twice_its_nominal(slaloms):
     """With the effectiveness estimate (the preset's adaptation_gain) the worst of the three
-    slaloms is within 2x the nominal one (measured 0.46 against 0.40 m; with the scale
+    slaloms is within 2x the nominal one (measured 0.72 against 0.39 m; with the scale
     fixed it was 1.15 against 0.42 m)."""
     worst = max(slaloms['indi', k]['pos_err_max_m'] for k in (0.5, 2.0))
     assert worst <= 2.0 * slaloms['indi', 1.0]['pos_err_max_m']

@@ -114,7 +114,7 @@ MAX_TILT_DEG = 50.0
 #: default's 50 deg, sqrt(4 x 0.8727 rad x 2 / (49.0 rad/s^2/rad x 0.1745 rad))
 REVERSAL_BUDGET_S = 0.90351
 #: the incremental fast loop's effectiveness estimate's step (indi.adaptation_gain)
-ADAPTATION_GAIN = 0.1
+ADAPTATION_GAIN = 0.02
 #: below these the loops cannot be placed: the attitude frequency [rad/s] (a slower loop
 #: leaves the position loop under a tenth of a rad/s), the tilt the collective holds [deg]
 MIN_ATTITUDE_RADPS = 1.5
