@@ -1,10 +1,10 @@
 """Compilation of the simulation's hot scalar arithmetic (numba, nopython mode), with
 Python's floating-point semantics, so that a compiled function computes what its source
 interpreted computes, bit for bit: no fast-math (no reassociation, no fused multiply-adds
-or reciprocal approximations), libm's own sin, cos, sqrt, and a division by zero raises
-ZeroDivisionError (``error_model='python'``). Each function is compiled at import for the
-one signature its callers use (they hand it tuples of floats) and cached beside its
-source, so only the first process after a change pays the compilation. The interpreted
+or reciprocal approximations), libm's sin and cos, the IEEE square root, and a division
+by zero raises ZeroDivisionError (``error_model='python'``). Each function is compiled at
+import for the one signature its callers use (they hand it tuples of floats) and cached
+beside its source, so only the first process after a change pays the compilation. The interpreted
 source stays reachable as ``f.py_func`` (the tests compare the two).
 
 Not for code that calls numpy's matrix products: those go through BLAS, whose kernels
