@@ -520,7 +520,8 @@ def test_colcon_build_installs_each_executable_under_lib_pkg(tmp_path):
         # install compiles the plant's and the filter's hot arithmetic first (numba,
         # heli_common.jit: some seconds, then cached in the install)
         lines = queue.Queue()
-        threading.Thread(target=lambda: [lines.put(ln) for ln in p.stdout], daemon=True).start()
+        reader = threading.Thread(target=lambda: [lines.put(ln) for ln in p.stdout], daemon=True)
+        reader.start()
         seen, deadline = [], time.monotonic() + STARTUP_S
         while not any('parameter defaults from' in ln for ln in seen):
             try:
@@ -530,7 +531,7 @@ def test_colcon_build_installs_each_executable_under_lib_pkg(tmp_path):
                 pytest.fail(f'{exe} not up within {STARTUP_S} s: {"".join(seen)}')
         p.send_signal(signal.SIGINT)
         assert p.wait(timeout=10) == 0, ''.join(seen)
-        time.sleep(0.2)  # the reader's last lines
+        reader.join(timeout=10)  # (it ends with the output)
         while not lines.empty():
             seen.append(lines.get())
         text = ''.join(seen)

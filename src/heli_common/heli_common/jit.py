@@ -23,9 +23,15 @@ def floats(n: int):
     return types.UniTuple(F64, n)
 
 
+def as_floats(v) -> tuple[float, ...]:
+    """A sequence as the tuple of floats the compiled functions take (one specialisation:
+    ints, numpy scalars and arrays all become floats)."""
+    return tuple(map(float, v))
+
+
 def compiled(signature):
     """Decorator: compile for `signature` (a numba signature) with Python's semantics."""
     return njit(signature, cache=True, error_model='python', fastmath=False)
 
 
-__all__ = ['BOOL', 'F64', 'compiled', 'floats']
+__all__ = ['BOOL', 'F64', 'as_floats', 'compiled', 'floats']

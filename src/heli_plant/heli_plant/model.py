@@ -221,11 +221,7 @@ class SimulatedPlant:
             self.u_act = act.u
             return act
         check_finite(t, self.x_ext)
-        if not math.isfinite(sum(u_cmd)):  # (a finite sum: every command finite)
-            for i in range(len(u_cmd)):
-                if not math.isfinite(u_cmd[i]):
-                    raise ValueError(f'control command {CONTROL_NAMES[i]!r} is not finite: '
-                                     f'{u_cmd[i]}')
+        rotor.check_command(u_cmd)  # (a ValueError here, not the divergence below)
         try:
             x_ext, pos, rate, travel, limited = rotor.plant_step(
                 t, self.x_ext, self.u_act, self.servo_rate, u_cmd, self.delay, self.dt,

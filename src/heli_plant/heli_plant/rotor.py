@@ -95,8 +95,8 @@ from numba import types
 from scipy.optimize import least_squares
 
 from heli_common.config import ConfigError, Section, ros_parameters
-from heli_common.jit import BOOL, F64, compiled, floats
-from heli_common.state import COL, CONTROL_NAMES, CONTROL_SIZE, LAT, LON, PED
+from heli_common.jit import BOOL, F64, as_floats, compiled, floats
+from heli_common.state import COL, CONTROL_NAMES, LAT, LON, PED
 from heli_common.vehicle import (
     DERIVATIVE_NAMES,
     VehicleParams,
@@ -114,8 +114,6 @@ EXT_UNITS = ('m', 'm', 'm', 'm/s', 'm/s', 'm/s', '-', '-', '-', '-', 'rad/s', 'r
 M11 = 8.0 / (3.0 * math.pi)
 
 # --------------------------------------------------------------------------- compiled core
-#: the number of hot-path constants (RotorParams.hot)
-HOT_SIZE = 55
 _Q4, _B4 = floats(4), types.UniTuple(BOOL, 4)
 _HOT = types.Array(F64, 1, 'C', readonly=True)  # RotorParams.hot_array
 _EVAL_SIG = types.Tuple((floats(EXT_SIZE), floats(18)))(
@@ -146,10 +144,9 @@ class RotorParams:
     fin_height_m (above) [m]; cl_max [-] (both tail surfaces).
     Actuators: servo_wn [rad/s], servo_zeta [-]; delay_s [s] (transport delay).
     Ground: skid_height_m [m] (skid bottom below the cg, body z).
-    hot: the constants of the hot path (a tuple of HOT_SIZE floats), derived; hot_array:
-    the same as a read-only array (what the compiled functions take); evaluate: the
-    hot-path evaluator with them bound (all three derived in __post_init__: do not pass
-    them).
+    hot_array: the constants of the hot path, a read-only array (what the compiled
+    functions take; ``hot``, the same as a tuple of floats); evaluate: the hot-path
+    evaluator with them bound (both derived in __post_init__: do not pass them).
     """
 
     mass_kg: float
@@ -195,16 +192,19 @@ class RotorParams:
     servo_zeta: float
     delay_s: float
     skid_height_m: float
-    hot: tuple = field(init=False, repr=False, compare=False)
     hot_array: np.ndarray = field(init=False, repr=False, compare=False)
     evaluate: object = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
-        object.__setattr__(self, 'hot', _hot_constants(self))
-        hot = np.array(self.hot)
+        hot = np.array(_hot_constants(self))
         hot.flags.writeable = False
         object.__setattr__(self, 'hot_array', hot)
         object.__setattr__(self, 'evaluate', _make_evaluator(hot))
+
+    @property
+    def hot(self) -> tuple[float, ...]:
+        """The hot path's constants as a tuple of floats (hot_array's)."""
+        return tuple(self.hot_array.tolist())
 
     def __reduce__(self):  # pickle (process pools) without the closure: rebuilt on load
         return (self.__class__, tuple(getattr(self, f.name) for f in fields(self) if f.init))
@@ -232,7 +232,7 @@ class RotorParams:
 
 
 def _hot_constants(rp: RotorParams) -> tuple:
-    """The hot path's constants (HOT_SIZE floats), in the order ``_evaluate`` unpacks them."""
+    """The hot path's constants, in the order ``_evaluate`` unpacks them."""
     vt = rp.omega * rp.radius_m
     area = math.pi * rp.radius_m ** 2
     sigma = rp.blades * rp.chord_m / (math.pi * rp.radius_m)
@@ -265,7 +265,7 @@ def _hot_constants(rp: RotorParams) -> tuple:
         0.5 * rp.rho * rp.fin_area_m2, rp.fin_lift_slope, rp.fin_arm_m, rp.fin_height_m,
         rp.cl_max,
     )
-    return _floats(hot)
+    return as_floats(hot)
 
 
 # --------------------------------------------------------------------------- attitude
@@ -343,20 +343,14 @@ OUTPUT_NAMES = ('thrust_N', 'ct', 'coning_rad', 'a1_qs_rad', 'b1_qs_rad', 'mu', 
                 'torque_Nm', 'power_main_W', 'tail_thrust_N', 'power_tail_W')
 
 
-def _floats(v) -> tuple[float, ...]:
-    """A sequence as the tuple of floats the compiled functions take (one specialisation:
-    ints, numpy scalars and arrays all become floats)."""
-    return tuple(map(float, v))
-
-
 def _make_evaluator(k: tuple):
     """RotorParams.evaluate: ev(x, u, wind, full) -> xdot (a list of EXT_SIZE), or (xdot,
     outputs dict) with full; the compiled _evaluate with the constants k
     (RotorParams.hot_array) bound."""
 
     def ev(x, u, wind, full):
-        xs = _floats(x)
-        xdot, o = _evaluate(k, xs, _floats(u), _floats(wind), xs, 0.0, False)
+        xs = as_floats(x)
+        xdot, o = _evaluate(k, xs, as_floats(u), as_floats(wind), xs, 0.0, False)
         if not full:
             return list(xdot)
         out = dict(zip(OUTPUT_NAMES, o))
@@ -547,7 +541,7 @@ def rk4_step(t: float, x: Sequence[float], u: Sequence[float], dt: float, params
              wind: Sequence[float] = (0.0, 0.0, 0.0)) -> list[float]:
     """One fixed RK4 step of length dt [s], controls u [rad] and wind [m/s; NED] held;
     the quaternion is renormalised at the end. Returns the extended state at t + dt."""
-    return _rk4(params.hot_array, _floats(x), _floats(u), _floats(wind), float(dt)).tolist()
+    return _rk4(params.hot_array, as_floats(x), as_floats(u), as_floats(wind), float(dt)).tolist()
 
 
 @compiled(_STEP_SIG)
@@ -598,14 +592,20 @@ def servo_step(pos: Sequence[float], rate: Sequence[float], cmd: Sequence[float]
     the travel (command or position) or the rate limit clipped. A non-finite command is a
     ValueError.
     """
+    check_command(cmd)
+    return _servos(servo_transition(params.servo_wn, params.servo_zeta, dt), as_floats(pos),
+                   as_floats(rate), as_floats(cmd), as_floats(vehicle.u_min),
+                   as_floats(vehicle.u_max), as_floats(vehicle.u_rate_max), float(dt))
+
+
+def check_command(cmd: Sequence[float]) -> None:
+    """A ValueError naming the first non-finite control of cmd [rad] (CONTROL_NAMES
+    order), if any."""
     if not math.isfinite(sum(cmd)):  # (a finite sum: every command finite)
-        for i in range(CONTROL_SIZE):
+        for i in range(len(cmd)):
             if not math.isfinite(cmd[i]):
                 raise ValueError(f'control command {CONTROL_NAMES[i]!r} is not finite: '
                                  f'{cmd[i]}')
-    return _servos(servo_transition(params.servo_wn, params.servo_zeta, dt), _floats(pos),
-                   _floats(rate), _floats(cmd), _floats(vehicle.u_min),
-                   _floats(vehicle.u_max), _floats(vehicle.u_rate_max), float(dt))
 
 
 @compiled(_SERVO_SIG)

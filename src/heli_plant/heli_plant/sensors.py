@@ -23,7 +23,7 @@ import numpy as np
 from numba import types
 
 from heli_common.geodesy import isa_pressure
-from heli_common.jit import F64, compiled, floats
+from heli_common.jit import F64, as_floats, compiled, floats
 from heli_common.rotations import L_BI
 from heli_common.scenario import Fault
 from heli_common.sensors import GnssFix, ImuSample, Readings, Schedule, SensorSpec
@@ -119,8 +119,8 @@ class SensorSuite:
     def imu_truth(self, x_prev, x) -> tuple[tuple, tuple]:
         """(mean body rate [rad/s; FRD], mean specific force at the IMU [m/s^2; FRD]) over
         the step from x_prev to x."""
-        return _imu_truth(tuple(map(float, x_prev[_V:_P + 3])), tuple(map(float, x[_V:_P + 3])),
-                          self.dt, self.g, self.r)
+        return _imu_truth(as_floats(x_prev[_V:_P + 3]), as_floats(x[_V:_P + 3]), self.dt,
+                          self.g, self.r)
 
     def sample(self, t_ns: int, x_prev, x) -> Readings:
         """The readings due at t_ns [ns] from the true states x_prev (t_ns - dt) and x
