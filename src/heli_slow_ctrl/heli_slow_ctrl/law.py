@@ -245,7 +245,7 @@ def pseudo_control(p_N: Sequence[float], v_N: Sequence[float], p_c: Sequence[flo
     """
     # (per component on floats: the same operations, in the same order, as on arrays)
     e = braking_error(float(p_c[0]) - float(p_N[0]), float(p_c[1]) - float(p_N[1]),
-                        float(p_c[2]) - float(p_N[2]), gains)
+                      float(p_c[2]) - float(p_N[2]), gains)
     kp, kd = gains.kp, gains.kd
     u0, u1, u2 = (kp * e[i] + kd * (float(v_c[i]) - float(v_N[i])) for i in range(3))
     if gains.ki > 0.0:
@@ -256,12 +256,12 @@ def pseudo_control(p_N: Sequence[float], v_N: Sequence[float], p_c: Sequence[flo
     cut = False
     if gains.max_total_fb is not None:
         u0, u1, u2, cut = _priority(u0, u1, u2, gains.max_vertical_fb, gains.max_total_fb,
-                                     psi, gains)
+                                    psi, gains)
     if gains.accel_feedforward:
         u0, u1, u2 = u0 + float(a_c[0]), u1 + float(a_c[1]), u2 + float(a_c[2])
         if gains.max_total_fb is not None:
             u0, u1, u2, cut2 = _priority(u0, u1, u2, _vertical_room(a_c, gains),
-                                          gains.max_accel, psi, gains)
+                                         gains.max_accel, psi, gains)
             cut = cut or cut2
     return np.array((u0, u1, u2)), cut
 
