@@ -173,6 +173,7 @@ def test_topic_echo_once_shows_the_current_sample_and_hz_the_rate(ws):
                    '-p', 'scenario:=hover', '-p', 'duration_s:=60.0',
                    '-p', 'wait_subscribers:=0')
     try:
+        _wait_for_node(env, '/heli_plant')  # (up: its start-up, numba's import included)
         time.sleep(4.0)  # the plant has published about 800 states
         t_call = time.time()
         code, out = ros2(env, 'topic', 'echo', '/heli/state', '--once', '--field', 'header.stamp')
