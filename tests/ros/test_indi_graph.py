@@ -63,14 +63,35 @@ def test_an_incremental_flight_replays_exactly(tmp_path):
     assert max(r['attitude_cmd'].values()) == 0.0 and max(r['controls'].values()) == 0.0
 
 
+#: real-time flights tried until one keeps real time (test_indi_flies_in_real_time)
+REAL_TIME_TRIES = 3
+
+
 def test_indi_flies_in_real_time():
     """Real time: the accelerations and the actuator positions paired by the
     accelerations' stamp (whatever arrived first); the flight ends within its bounds and
-    close to the lockstep one (same sensors seed, wall-clock jitter aside)."""
-    res, m, _ = run_graph('hover_reposition', 'indi', domain_id=fresh_domain(),
-                          duration_s=12.0, sensing='estimated', realtime=True)
+    close to the lockstep one (same sensors seed, wall-clock jitter aside).
+
+    The bounds hold for a flight in which the plant kept the wall clock (no state gap). A
+    host that stalls the graph's one process (here: two busy processes beside it) makes the
+    plant fall behind and skip ahead, 10-30 gaps of up to 0.25 s in 12 s, and then any law
+    flies degraded (the default preset too: 5-20 m off; measured), and the verdict's reason
+    says so (heli_analysis.verdict.note_state_gaps). So a flight with gaps is flown again,
+    up to REAL_TIME_TRIES flights; a host on which none keeps real time fails the test with
+    the gaps it had."""
     b, mb = run_batch(load_settings('hover_reposition', 'indi', sensing='estimated')
                       .with_duration(12.0))
+    gaps = []
+    for _ in range(REAL_TIME_TRIES):
+        res, m, _ = run_graph('hover_reposition', 'indi', domain_id=fresh_domain(),
+                              duration_s=12.0, sensing='estimated', realtime=True)
+        if m['state_gaps'] == 0:
+            break
+        assert 'state gaps' in m['status_reason']
+        gaps.append((m['state_gaps'], m['max_state_gap_s']))
+    else:
+        pytest.fail(f'the plant fell behind real time in each of {REAL_TIME_TRIES} flights '
+                    f'(state gaps, largest [s]: {gaps})')
     assert m['status'] == 'ok', m['status_reason']
     assert m['pos_err_max_m'] < 1.5 * mb['pos_err_max_m']
     assert m['saturated_fraction'] < 0.02

@@ -13,6 +13,7 @@ from heli_analysis.verdict import (
     STATUSES,
     assess,
     bounds_table,
+    note_state_gaps,
 )
 from heli_common.state import PHI, STATE_SIZE, THETA, VN, Q
 
@@ -204,3 +205,16 @@ def test_the_landing_grade_at_the_touchdown():
     up[:, 2] -= 1.0  # ended a metre up: no touchdown
     assert mte_performance('landing', t, up, p_c, np.zeros(t.size), 1.0)['mte_performance'] \
         == 'inadequate'
+
+
+def test_a_real_time_flight_with_state_gaps_says_so_in_its_reason():
+    """The gaps into the metrics; with any, the reason names their count and the largest
+    (the errors are partly the host's); without, the reason is left as it was."""
+    m = note_state_gaps({'status': 'degraded', 'status_reason': 'position error 5.5 m'},
+                        16, 0.165)
+    assert (m['state_gaps'], m['max_state_gap_s']) == (16, 0.165)
+    assert m['status_reason'] == ("position error 5.5 m (real time: 16 state gaps, up to "
+                                  "0.165 s: the plant fell behind the wall clock, so the "
+                                  "errors are partly the host's)")
+    clean = note_state_gaps({'status': 'ok', 'status_reason': ''}, 0, 0.0)
+    assert clean['status_reason'] == '' and clean['state_gaps'] == 0

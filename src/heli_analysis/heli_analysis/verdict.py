@@ -98,6 +98,19 @@ class Verdict:
                 'status_reason': self.reason}
 
 
+def note_state_gaps(metrics: dict, gaps: int, max_gap_s: float) -> dict:
+    """A real-time flight's state gaps (the plant fell behind the wall clock and skipped
+    ahead, the state held over each gap, or states were lost) into its metrics
+    (``state_gaps``, ``max_state_gap_s`` [s]); with any, the verdict's reason says so: the
+    flight's errors are then partly the host's, not the controllers'. Returns metrics."""
+    metrics['state_gaps'], metrics['max_state_gap_s'] = int(gaps), float(max_gap_s)
+    if gaps:
+        metrics['status_reason'] = (f"{metrics['status_reason']} (real time: {gaps} state "
+                                    f'gaps, up to {max_gap_s:.3f} s: the plant fell behind '
+                                    'the wall clock, so the errors are partly the host\'s)')
+    return metrics
+
+
 def _first(mask: np.ndarray) -> int | None:
     idx = np.flatnonzero(mask)
     return int(idx[0]) if idx.size else None

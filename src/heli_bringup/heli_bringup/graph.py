@@ -21,6 +21,7 @@ from heli_analysis.metrics import attitude_in_effect, compute_metrics
 from heli_analysis.navigation import rms_errors_from
 from heli_analysis.runs import check_duration, check_path, commanded_path
 from heli_analysis.settings import Settings, load_settings
+from heli_analysis.verdict import note_state_gaps
 from heli_common.config import ConfigError, config_dir
 from heli_common.horizon import Horizon, HorizonPath
 from heli_common.schema import AIR_DATA_MODES, SENSING_MODES
@@ -509,8 +510,7 @@ def graph_metrics(res: GraphResult, settings: Settings, realtime: bool = False) 
         metrics['mte'] = f'{sc.mte}: not graded (the path changed at run time)'
     metrics['commands_rejected'] = res.commands_rejected
     if realtime:  # what real time adds: the plant fell behind, or states were lost
-        metrics['state_gaps'] = res.counts['state_gaps']
-        metrics['max_state_gap_s'] = res.counts['max_state_gap_s']
+        note_state_gaps(metrics, res.counts['state_gaps'], res.counts['max_state_gap_s'])
     return metrics
 
 

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from heli_analysis.metrics import attitude_in_effect, compute_metrics
-from heli_analysis.verdict import MTE_STANDARDS
+from heli_analysis.verdict import MTE_STANDARDS, note_state_gaps
 from heli_common.horizon import Horizon, interpolate
 from heli_ros import convert, topics
 
@@ -267,7 +267,7 @@ def _report(run: RecordedRun, bag: Path, out: Path) -> dict:
     if wall != wall:  # not recorded (a recovered bag): no wall time, no real-time factor
         del m['wall_time_s'], m['real_time_factor']
     if run.gaps is not None:  # real time, as heli fly --realtime reports it
-        m['state_gaps'], m['max_state_gap_s'] = run.gaps
+        note_state_gaps(m, *run.gaps)
     p_c, v_c, _, _ = rp.sample_many(run.t)
     fig = plots.tracking_figure(run.t, run.x, run.att_cmd, p_c, v_c)
     fig.savefig(out / 'tracking.png', dpi=110)
