@@ -21,7 +21,9 @@ readings (heli_nav.navigator), as the plant and navigation nodes do; where its e
 is not valid (an IMU fault) the loops hold: the slow loop its attitude command where it
 had got to, with zero rates (heli_common.commands.held_command), the fast loop its
 controls, as the controller nodes do. A state still finite whose IMU reading is not (it
-overflowed) is a divergence too: NonFiniteStateError naming the largest state.
+overflowed) is a divergence too: NonFiniteStateError naming the largest state; so is a
+valid estimate that is not finite (the filter diverged on readings it could not hold),
+NonFiniteStateError naming the estimate's first such state.
 
 With the incremental inversion (preset ``indi``: estimated sensing only) the loops also
 take the navigator's filtered angular acceleration and specific force at t and the
@@ -42,7 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from heli_common.commands import carried_command, held_command
-from heli_common.indi import Measured, SyncFilter
+from heli_common.indi import Measured, SyncFilter, sync_leads
 from heli_common.state import CONTROL_SIZE
 from heli_fast_ctrl.law import effectiveness_estimator, fast_tick
 from heli_nav.navigator import Navigator
@@ -131,7 +133,8 @@ def simulate(settings: Settings, duration_s: float | None = None) -> SimResult:
     estimator = effectiveness_estimator(fg)
     sync = None
     if incremental:
-        sync = SyncFilter(settings.nav.accel_filter_hz, dt, fg.cyclic_lag_s)
+        sync = SyncFilter(settings.nav.accel_filter_hz, dt, fg.cyclic_lag_s,
+                          sync_leads(sg, fg))
         sync.feed(u_act)  # what /heli/actuators carries at 0: the trim
     indi_meas = None  # what the incremental laws read at this tick (heli_common.indi)
     x_prev = x
@@ -153,6 +156,10 @@ def simulate(settings: Settings, duration_s: float | None = None) -> SimResult:
                 raise NonFiniteStateError(t, i, float(x[i]))
             out = nav.step(readings)
             xc = out.x.tolist() if out.valid else None  # (the laws run on floats)
+            if xc is not None and not isfinite(sum(xc)):
+                # the filter diverged (a plant beyond what its IMU holds): lost, as a state
+                i = next(j for j, v in enumerate(xc) if not isfinite(v))
+                raise NonFiniteStateError(t, i, xc[i], 'navigation estimate')
             if sync is not None:
                 indi_meas = Measured(tuple(out.angular_accel.tolist()),
                                     tuple(out.specific_force.tolist()), sync.u_f)

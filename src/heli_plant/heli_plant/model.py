@@ -25,11 +25,12 @@ from .rotor import RotorParams, load_rotor_vehicle
 
 
 class NonFiniteStateError(RuntimeError):
-    """The simulated state became NaN or infinite."""
+    """The simulated state (or what: the navigation estimate of it) became NaN or
+    infinite."""
 
-    def __init__(self, t: float, index: int, value: float):
+    def __init__(self, t: float, index: int, value: float, what: str = 'state'):
         self.t, self.index, self.value = t, index, value
-        super().__init__(f'state {STATE_NAMES[index]!r} (index {index}) became {value} '
+        super().__init__(f'{what} {STATE_NAMES[index]!r} (index {index}) became {value} '
                          f'at t = {t:.6f} s')
 
 
