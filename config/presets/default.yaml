@@ -28,6 +28,8 @@ heli_slow_ctrl:
     inversion: ndi               # forces by the mapping (Eqs. 26-27); indi: incremental
     indi:
       effectiveness_scale: 1.0   # (inversion: indi only)
+      collective_lead_ratio: 1.0  # (inversion: indi only; 1: no inflow lead)
+      collective_lead_time_s: 0.0
     gains:                       # mode selects the form in force; the others are the
       mode: gains                # same gains in their forms (kept equal, tested)
       kp: 0.842663
@@ -58,6 +60,8 @@ heli_fast_ctrl:
       cyclic_lag_s: 0.071        # rotor moment lag behind the cyclic [s] (inversion: indi only)
       effectiveness_scale: [1.0, 1.0, 1.0]   # (inversion: indi only)
       adaptation_gain: 0.0       # (inversion: indi only)
+      pedal_lead_ratio: 1.0      # (inversion: indi only; 1: no inflow lead)
+      pedal_lead_time_s: 0.0
     gains:
       mode: gains
       kp: 23.6644

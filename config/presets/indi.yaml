@@ -10,12 +10,18 @@ heli_slow_ctrl:
   ros__parameters:
     inversion: indi              # forces from the measured specific force
     indi:
-      # 1.25 x the main rotor's thrust response before its inflow settles (0.1 s in hover)
-      # over the quasi-static Z_delta_c: 1 + a sigma / (16 lambda_0) = 1.54 in hover (see
-      # heli_fast_ctrl's effectiveness_scale below for the rule). Measured on the rotor
-      # plant: with 1.0, the hover with the mapping's control power halved rate-saturates
-      # the collective 47 % of the time.
+      # 1.25 x the main rotor's thrust response before its inflow settles (62.7 ms in
+      # hover) over the quasi-static Z_delta_c: 1 + a sigma / (16 lambda_0) = 1.54 in hover
+      # (heli_plant.rotor.inflow_leads). Measured on the rotor plant: with 1.0, the hover
+      # with the mapping's control power halved rate-saturates the collective 47 % of the
+      # time. The lead itself is not modelled (ratio 1): it gives the rotor plant's
+      # collective loop 46 deg of phase margin in hover instead of 29, but the TMAN plant,
+      # which this preset flies too, lags its thrust behind the collective (the engine,
+      # 0.1 s) where the rotor leads it, and there the modelled lead (with the scale 1.25)
+      # rate-saturates the collective 74 % of the hover reposition (measured).
       effectiveness_scale: 1.93
+      collective_lead_ratio: 1.0
+      collective_lead_time_s: 0.0
     gains:                       # mode selects the form in force; the others are the
       mode: gains                # same gains in their forms (kept equal, tested)
       kp: 0.842663
@@ -48,20 +54,22 @@ heli_fast_ctrl:
       # The increments' loop through the actuators diverges where the plant has more than
       # twice the control effectiveness the increments use (u = (1 - k) u_f + ...: |1 - k| < 1
       # is needed). Each axis' factor puts a mapping error of 0.5x-2x at 0.4-1.6x of it:
-      # 1.25 x the plant's own effectiveness over the mapping's at the loop's frequencies:
-      # roll 1.28 (the rotor model's L_delta_a 169.6 against the mapping's 133), pitch 0.92
-      # (45.0 against 49.0), yaw 1.75 (the tail rotor's thrust response before its inflow
-      # settles, about 9 ms, over the quasi-static N_delta_r: 1 + a sigma / (16 lambda_T),
-      # a 5.7, sigma 0.12, lambda_T 0.057 in hover).
+      # 1.25 x the rotor model's quasi-static effectiveness over the mapping's: roll 1.28
+      # (the rotor model's L_delta_a 169.6 against the mapping's 133), pitch 0.92 (45.0
+      # against 49.0), yaw 1.005 (N_delta_r 15.27 against 15.2). The tail rotor's faster
+      # thrust response before its inflow settles (1 + a sigma / (16 lambda_T) = 1.745,
+      # 9.1 ms in hover) is in the pedal lead below; the yaw scale was 2.2 before it.
       # Measured on the rotor plant (slalom, estimated sensing): with [1, 1, 1] the mapping's
       # control power halved (k = 2) puts the pedal into a limit cycle, rate-saturated 74 %
-      # of the time from k = 1.3.
-      effectiveness_scale: [1.6, 1.15, 2.2]
+      # of the time from k = 1.3 (69 % with the pedal lead below: the roll-yaw mode).
+      effectiveness_scale: [1.6, 1.15, 1.256]
       # the per-axis effectiveness estimate (heli_common.indi): it starts at the scale
       # above over the margin 1.25 and follows the plant (measured: the slalom with half
       # the control power 0.72 m against 1.15 m fixed; the step: 0.05 drifted the pitch
       # estimate below the truth at half the control power)
       adaptation_gain: 0.02
+      pedal_lead_ratio: 1.7452
+      pedal_lead_time_s: 0.00909
     gains:
       mode: gains
       kp: 23.6644

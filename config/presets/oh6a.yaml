@@ -4,13 +4,15 @@
 #   axes: roll kd max(2 zeta wn 10.230, 1.2 x |Lp| 4.920), zeta 1.0; pitch 4.206 rad/s, zeta 0.81; yaw the chain
 #   limits: whole tilt 50.0 deg (the least of 50 and what the collective headroom 10.09 m/s^2 holds); feedback 6.00 m/s^2 (the base preset's, within it); vertical feedback 3.00 m/s^2 (at most a third of the headroom)
 #   cyclic: the tilt that reverses in 0.90351 s: pitch 23.4 deg (4.24 m/s^2), roll 42.8 deg (9.07 m/s^2); braking: the tilt step without cyclic saturation, 9.5 deg (1.63 m/s^2)
-#   indi: cyclic lag 0.065 s; effectiveness 1.25 x (rotor over mapping: roll 0.755, pitch 0.747; inflow: tail rotor 1.646, main rotor 1.413); N_delta_r 20.60 rad/s^2/rad
+#   indi: cyclic lag 0.065 s; pedal lead 1.646 over 6.08 ms; effectiveness 1.25 x (rotor over mapping, quasi-static: roll 0.755, pitch 0.747, yaw 1.174; collective: the thrust before the inflow settles over the quasi-static, 1.413, its lead over 62.7 ms not modelled); N_delta_r 20.60 rad/s^2/rad
 #   margins: actuator margins met after 2 steps of 0.95: pitch 3.796 rad/s (0.9025 x rule 3's)
 heli_slow_ctrl:
   ros__parameters:
     inversion: ndi
     indi:
       effectiveness_scale: 1.766
+      collective_lead_ratio: 1.0
+      collective_lead_time_s: 0.0
     gains:
       mode: gains
       kp: 0.931726
@@ -43,8 +45,10 @@ heli_fast_ctrl:
       effectiveness_scale:
       - 0.944
       - 0.934
-      - 2.057
+      - 1.468
       adaptation_gain: 0.0
+      pedal_lead_ratio: 1.646
+      pedal_lead_time_s: 0.00608
     gains:
       mode: gains
       kp: 26.165543

@@ -54,6 +54,10 @@ def test_the_bo105_design_is_the_default_preset(cdir):
     assert d.cyclic_lag_s == pytest.approx(fast['indi.cyclic_lag_s'], rel=5e-3)
     assert d.effectiveness_scale == pytest.approx(fast['indi.effectiveness_scale'], rel=1e-2)
     assert d.collective_scale == pytest.approx(slow['indi.effectiveness_scale'], rel=5e-3)
+    assert d.pedal_lead == pytest.approx((fast['indi.pedal_lead_ratio'],
+                                          fast['indi.pedal_lead_time_s']), rel=1e-3)
+    assert d.collective_lead == (slow['indi.collective_lead_ratio'],
+                                 slow['indi.collective_lead_time_s']) == (1.0, 0.0)
 
 
 def test_the_oh6a_design_follows_its_own_data(cdir):

@@ -152,6 +152,35 @@ def test_sync_filter_is_the_navigation_low_pass_with_the_rotor_lag():
         _ = SyncFilter(20.0, dt).u_f
 
 
+def test_sync_filter_lead_is_the_exact_lead_lag_of_held_positions():
+    """An inflow lead (ratio r, tau) on the pedal: after a unit step from rest the pedal
+    enters the low-pass as the step response of (1 + r tau s) / (1 + tau s) at each step's
+    end, 1 + (r - 1) exp(-t / tau) (exact for held positions); the other channels enter as
+    they are; a ratio of 1 or a tau of 0 is no lead, bit for bit; a constant is a fixed
+    point."""
+    dt, r, tau = 0.005, 1.745, 0.00909
+    sf, lp = SyncFilter(20.0, dt, leads={3: (r, tau)}), LowPass2(20.0, 4)
+    lp.set_step(dt)
+    sf.feed((0.0, 0.0, 0.0, 0.0))
+    lp.step(np.zeros(4))
+    for k in range(1, 30):
+        sf.feed((1.0, 1.0, 1.0, 1.0))
+        lp.step(np.array([1.0, 1.0, 1.0, 1.0 + (r - 1.0) * math.exp(-k * dt / tau)]))
+        assert sf.u_f == pytest.approx(tuple(lp.z[0]), abs=1e-12)
+    rng = np.random.default_rng(3)
+    plain = SyncFilter(20.0, dt, 0.071)
+    off = (SyncFilter(20.0, dt, 0.071, {2: (1.0, 0.06), 3: (1.7, 0.0)}),
+           SyncFilter(20.0, dt, 0.071, {}))
+    for _ in range(50):
+        u = rng.uniform(-0.1, 0.1, 4)
+        for f in (plain, *off):
+            f.feed(u)
+        assert off[0].u_f == plain.u_f == off[1].u_f
+    for _ in range(400):
+        sf.feed((0.2, -0.1, 0.05, 0.01))
+    np.testing.assert_allclose(sf.u_f, (0.2, -0.1, 0.05, 0.01), atol=1e-9)
+
+
 def test_indi_needs_estimated_sensing(cdir):
     """inversion: indi with ideal sensing is a ConfigError naming the key; with the
     command line's sensing estimated the preset loads, its gains incremental."""

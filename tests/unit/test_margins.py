@@ -140,6 +140,36 @@ def test_low_pass_is_the_navigation_filter():
         assert (np.asarray(rate.C) @ x)[0] == pytest.approx(lp.z[1, 0], abs=1e-9)
 
 
+def test_sync_filter_models_the_lags_and_the_lead(cdir):
+    """The linear model's synchronisation filter (heli_common.indi.SyncFilter's lags): per
+    channel the low-pass times 1 / (1 + tau_flap s) on the cyclic, (1 + r tau s) / (1 + tau
+    s) on the pedal (the indi preset's inflow lead), 1 on the collective (its lead not
+    modelled), at frequencies from 0 to past the lead's corner; no cross-channel terms."""
+    import dataclasses
+
+    from heli_analysis.settings import load_settings
+    s = load_settings('slalom', 'indi', vehicle_file=str(cdir / 'vehicles' /
+                                                          'bo105_rotor.yaml'),
+                      sensing='estimated')
+    r, tau = s.fast_gains.pedal_lead
+    assert r > 1.5 and tau > 0.0 and s.slow_gains.collective_lead == (1.0, 0.0)
+    tf = s.fast_gains.cyclic_lag_s
+    wn = 2.0 * math.pi * s.nav.accel_filter_hz
+    for lead_col in (False, True):
+        if lead_col:  # the collective's, when a preset models it
+            s = dataclasses.replace(s, slow_gains=dataclasses.replace(
+                s.slow_gains, collective_lead=(1.54, 0.063)))
+        sync = mg._sync_filter(s)
+        for w in (0.0, 3.0, 30.0, 110.0, 400.0):
+            jw = 1j * w
+            lpw = wn * wn / (jw * jw + math.sqrt(2.0) * wn * jw + wn * wn)
+            col = (1.0 + 1.54 * 0.063 * jw) / (1.0 + 0.063 * jw) if lead_col else 1.0
+            want = np.diag([lpw / (1.0 + tf * jw), lpw / (1.0 + tf * jw), lpw * col,
+                            lpw * (1.0 + r * tau * jw) / (1.0 + tau * jw)])
+            got = mg.frequency_response(sync, np.array([w]))[0]
+            np.testing.assert_allclose(got, want, atol=1e-9)
+
+
 @pytest.fixture(scope='module')
 def indi_settings(cdir):
     from heli_analysis.settings import load_settings
@@ -151,8 +181,9 @@ def indi_settings(cdir):
 def test_indi_loop_predicts_the_limit_cycle_of_the_unscaled_effectiveness(indi_settings):
     """The incremental loop at the actuators (hover, rotor plant) with the mapping's own
     effectiveness has the gain margin that the nonlinear flights show: below 1.3x (2.3 dB)
-    at the pedal and below 3 dB at the lateral cyclic (the pedal limit-cycles with the
-    mapping's control power 1.3x too low, heli_common.indi); the preset's effectiveness
+    at the pedal and below 3 dB at the lateral cyclic, both at the 22 rad/s roll-yaw mode
+    (0.7 and 0.6 dB; the slalom limit-cycles with the mapping's control power 1.3x too
+    low, the pedal lead modelled or not, heli_common.indi); the preset's effectiveness
     scales lift the lateral cyclic's above 6 dB. Stable with every loop closed either way."""
     import dataclasses
     s = indi_settings

@@ -257,6 +257,24 @@ def test_quasi_static_roll_control_power_disagrees_with_tman_as_documented(rp, v
     assert (rp.ixx * rp.izz - rp.ixz ** 2) / rp.izz / rp.ixx == pytest.approx(1 / 1.08, rel=0.01)
 
 
+def test_inflow_leads_are_the_frozen_inflow_response_over_the_settled_one(rp):
+    """In hover the collective's lead is momentum theory's 1 + a sigma / (16 lambda_0), the
+    thrust with the inflow frozen over the settled one, and the pedal's the tail rotor's
+    1 + a_T sigma_T / (16 lambda_T), to 1 % (the blade element's twist and the flapping
+    differ); the leads shrink with speed and the inflows settle faster (more mass flow
+    through the disc)."""
+    x, _ = rt.trim(rp, 0.0)
+    hover = rt.inflow_leads(rp, 0.0)
+    assert hover['collective'][0] == pytest.approx(
+        1.0 + rp.lift_slope * rp.solidity / (16.0 * x[rt.LAM0]), rel=0.01)
+    assert hover['pedal'][0] == pytest.approx(
+        1.0 + rp.tr_lift_slope * rp.tr_solidity / (16.0 * x[rt.LAMT]), rel=0.01)
+    fast = rt.inflow_leads(rp, 120 * KT)
+    for ch in ('collective', 'pedal'):
+        (r0, t0), (r1, t1) = hover[ch], fast[ch]
+        assert 1.0 < r1 < r0 and 0.0 < t1 < t0
+
+
 def test_residualisation_equals_retrimmed_rotor_states(rp):
     """The quasi-static derivative (rotor states eliminated) equals the finite difference
     of the body response with the rotor states solved to equilibrium at each control."""

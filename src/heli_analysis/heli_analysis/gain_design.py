@@ -57,11 +57,16 @@ rule that fails.
    both: 0.8 %. (A tilt limit in every direction, tried first: the slalom's 6.7 m/s^2 of
    bank needs the roll it would cut, 17-24 m, degraded.)
 6. **The incremental inversion's numbers** (``--inversion indi``): the cyclic's flapping lag
-   tau_flap; each axis' effectiveness scale EFFECTIVENESS_MARGIN x the rotor model's
-   effectiveness over the mapping's at the loop's frequencies (roll and pitch the rotor
-   model's quasi-static control derivatives; yaw and collective the rotor's thrust response
-   before its inflow settles, 1 + a sigma / (16 lambda) in hover), and the effectiveness
-   estimate's step ADAPTATION_GAIN (heli_common.indi; the preset indi's).
+   tau_flap and the pedal's inflow lead in hover (heli_plant.rotor.inflow_leads: the tail
+   rotor's thrust with its inflow frozen over the settled one, 1 + a sigma / (16 lambda_T),
+   and the inflow's time constant), which the synchronisation models; each axis'
+   effectiveness scale EFFECTIVENESS_MARGIN x the rotor model's quasi-static control
+   derivative over the mapping's (roll, pitch, yaw); the collective's EFFECTIVENESS_MARGIN
+   x the main rotor's thrust before its inflow settles over its quasi-static value (its
+   lead is not modelled: the TMAN mapping, flown with the same preset, lags its thrust
+   behind the collective with the engine where the rotor leads it, and a modelled lead
+   there rate-saturates the collective), and the effectiveness estimate's step
+   ADAPTATION_GAIN (heli_common.indi; the preset indi's).
 
 7. **The margins, the one search** (:func:`meet_margins`, ``heli design`` runs it after
    rules 1-6; model-based inversion only). Rules 1 and 3 carry the BO-105's phase budget,
@@ -150,6 +155,8 @@ class Design:
     cyclic_lag_s: float
     effectiveness_scale: tuple[float, float, float]
     collective_scale: float
+    collective_lead: tuple[float, float]
+    pedal_lead: tuple[float, float]
     why: dict
 
 
@@ -173,7 +180,7 @@ def design(vehicle_file: str | Path, fast_hz: float, base_limits: dict | None = 
         from heli_common.schema import load_node_parameters
         base_limits = load_node_parameters('heli_slow_ctrl', 'default')
     from heli_plant.model import load_plant_vehicle
-    from heli_plant.rotor import stability_derivatives, trim
+    from heli_plant.rotor import inflow_leads, stability_derivatives
     v, rp = load_plant_vehicle(vehicle_file)
     if rp is None:
         raise ConfigError(f'{vehicle_file}: heli design needs the rotor data (model: rotor): '
@@ -228,20 +235,21 @@ def design(vehicle_file: str | Path, fast_hz: float, base_limits: dict | None = 
                      f'{math.degrees(axes[1]):.1f} deg ({lat_all:.2f} m/s^2); braking: the '
                      f'tilt step without cyclic saturation, {math.degrees(min(steps)):.1f} deg '
                      f'({braking:.2f} m/s^2)')
-    x, _ = trim(rp, 0.0)
     sd = stability_derivatives(rp, 0.0)
-    inflow = (1.0 + rp.tr_lift_slope * rp.tr_solidity / (16.0 * float(x[16])),
-              1.0 + rp.lift_slope * rp.solidity / (16.0 * float(x[15])))
+    leads = inflow_leads(rp, 0.0)
     m = EFFECTIVENESS_MARGIN
-    scale = (float(m * sd['L_delta_a'] / lda), float(m * sd['M_delta_e'] / mde),
-             float(m * inflow[0]))
-    why['indi'] = (f'cyclic lag {tau:.3f} s; effectiveness {m} x (rotor over mapping: roll '
-                   f'{sd["L_delta_a"] / lda:.3f}, pitch {sd["M_delta_e"] / mde:.3f}; inflow: '
-                   f'tail rotor {inflow[0]:.3f}, main rotor {inflow[1]:.3f}); N_delta_r '
-                   f'{ndr:.2f} rad/s^2/rad')
+    ratios = (sd['L_delta_a'] / lda, sd['M_delta_e'] / mde, sd['N_delta_r'] / ndr)
+    scale = tuple(float(m * r) for r in ratios)
+    (rc, tc), (rp_, tp) = leads['collective'], leads['pedal']
+    why['indi'] = (f'cyclic lag {tau:.3f} s; pedal lead {rp_:.3f} over {tp * 1e3:.2f} ms; '
+                   f'effectiveness {m} x (rotor over mapping, quasi-static: roll '
+                   f'{ratios[0]:.3f}, pitch {ratios[1]:.3f}, yaw {ratios[2]:.3f}; collective: '
+                   f'the thrust before the inflow settles over the quasi-static, {rc:.3f}, its '
+                   f'lead over {tc * 1e3:.1f} ms not modelled); N_delta_r {ndr:.2f} rad/s^2/rad')
     return Design(wn, lag, kp_f, kd_f, kp_s, kd_s, ki_s, (kp_roll, kp_pitch, kp_f),
                   (kd_roll, kd_pitch, kd_f), fb_vertical, fb_total, g * math.tan(tilt_all),
-                  lon_all, lat_all, braking, tau, scale, float(m * inflow[1]), why)
+                  lon_all, lat_all, braking, tau, scale, float(m * rc),
+                  (1.0, 0.0), (float(rp_), float(tp)), why)
 
 
 def _actuator_margins(d: Design, base: dict, vehicle_file: str) -> dict:
@@ -343,14 +351,18 @@ def preset_text(d: Design, base: dict, vehicle_file: str, inversion: str) -> str
                              'lateral_mps2': round(d.lateral_mps2, 3),
                              'braking_mps2': round(d.braking_mps2, 3)})
     slow['inversion'] = inversion
-    slow['indi'] = {'effectiveness_scale': round(d.collective_scale, 3)}
+    slow['indi'] = {'effectiveness_scale': round(d.collective_scale, 3),
+                    'collective_lead_ratio': round(d.collective_lead[0], 4),
+                    'collective_lead_time_s': round(d.collective_lead[1], 5)}
     fast['gains'] = {'mode': 'gains', **_pair_forms(d.fast_kp, d.fast_kd)}
     fast['axes'] = {'enabled': True, 'kp': [round(v, 4) for v in d.axes_kp],
                     'kd': [round(v, 4) for v in d.axes_kd]}
     fast['inversion'] = inversion
     fast['indi'] = {'cyclic_lag_s': round(d.cyclic_lag_s, 4),
                     'effectiveness_scale': [round(v, 3) for v in d.effectiveness_scale],
-                    'adaptation_gain': ADAPTATION_GAIN if inversion == 'indi' else 0.0}
+                    'adaptation_gain': ADAPTATION_GAIN if inversion == 'indi' else 0.0,
+                    'pedal_lead_ratio': round(d.pedal_lead[0], 4),
+                    'pedal_lead_time_s': round(d.pedal_lead[1], 5)}
     flag = ' --inversion indi' if inversion == 'indi' else ''
     head = [f'# Designed by `heli design {vehicle_file}{flag}` (heli_analysis.gain_design): every',
             '# number below from the vehicle file by the rules of that module.']

@@ -24,9 +24,10 @@ other three loops closed:
 * the incremental inversion (``inversion: indi``, heli_common.indi) adds what it reads:
   the navigation filter's 2nd-order low-pass of the body rates (its derivative is the
   measured angular acceleration) and of the plant's specific force, and the
-  synchronisation filter of the servo positions (the cyclic's flapping lag, then the same
-  low-pass); the servo positions and the specific force are then outputs of the plant too
-  (measured after the transport delay, as /heli/actuators has them).
+  synchronisation filter of the servo positions (the cyclic's flapping lag, the
+  collective's and the pedal's inflow leads, then the same low-pass); the servo positions
+  and the specific force are then outputs of the plant too (measured after the transport
+  delay, as /heli/actuators has them).
 
 Per loop (python-control): gain margin [dB] and its phase-crossover frequency, phase
 margin [deg] and its gain-crossover frequency, the delay margin (the smallest phase margin
@@ -239,14 +240,22 @@ def _low_pass(cutoff_hz: float, channels: int, derivative: bool = False):
 
 def _sync_filter(s: Settings):
     """heli_common.indi.SyncFilter: the servo positions (4) through the cyclic's
-    first-order flapping lag, then the low-pass."""
+    first-order flapping lag and the collective's and the pedal's inflow leads, then the
+    low-pass."""
+    from heli_common.indi import sync_leads
     ct = _control()
     tau = s.fast_gains.cyclic_lag_s
-    lp = _low_pass(s.nav.accel_filter_hz, CONTROL_SIZE)
-    if tau <= 0.0:
-        return lp
-    lag = ct.ss(-np.eye(2) / tau, np.eye(2) / tau, np.eye(2), np.zeros((2, 2)))
-    return lp * ct.append(lag, ct.ss([], [], [], np.eye(2)))
+    leads = sync_leads(s.slow_gains, s.fast_gains)
+    blocks = []
+    for ch in range(CONTROL_SIZE):
+        if ch < 2 and tau > 0.0:
+            blocks.append(ct.ss(-1.0 / tau, 1.0 / tau, 1.0, 0.0))
+        elif ch in leads and leads[ch][1] > 0.0 and leads[ch][0] != 1.0:
+            r, t = leads[ch]  # (1 + r t s) / (1 + t s) = r + (1 - r) / (1 + t s)
+            blocks.append(ct.ss(-1.0 / t, 1.0 / t, 1.0 - r, r))
+        else:
+            blocks.append(ct.ss([], [], [], [[1.0]]))
+    return _low_pass(s.nav.accel_filter_hz, CONTROL_SIZE) * ct.append(*blocks)
 
 
 def indi_controller(s: Settings, trim: Trim):

@@ -27,8 +27,22 @@ is modelled on the cyclic channels before the low-pass (``cyclic_lag_s``): witho
 increments overshoot what the rotor delivers a moment later, and on the rotor plant the
 fast loop falls into a 2.75 Hz limit cycle with the cyclic and pedal rate-saturated 90 %
 of the time (measured; with a lag of 0.05-0.10 s it flies the slalom within 0.37 m,
-before the effectiveness scales below: 0.42 m with them). The
-engine's and the inflow's lags on the collective are left unsynchronised.
+before the effectiveness scales below: 0.42 m with them).
+
+The inflows make the collective's thrust and the pedal's yaw moment lead their
+quasi-static values: with the inflow frozen a blade-pitch step gives 1 + a sigma / (16
+lambda) times the settled response, which then settles with the inflow's time constant
+(heli_plant.rotor.inflow_leads; BO-105 hover: the tail rotor 1.745x over 9.1 ms, the main
+rotor 1.541x over 62.7 ms). The synchronisation can model each as a lead-lag (1 + r tau
+s) / (1 + tau s) before the low-pass (``pedal_lead``, ``collective_lead``): without it the
+increments see the fast response as effectiveness, and a scale that covers it (1.25 x
+1.745 on the yaw) leaves them only half the quasi-static effectiveness, a positive
+feedback of half the filtered pedal (the pedal's phase margin at the actuator 23 deg in
+hover; 46 deg with the lead, measured on the linearised rotor plant). The preset models
+the pedal's; not the collective's: the TMAN plant, which flies the same preset, lags its
+thrust behind the collective (the engine, 0.1 s) where the rotor leads it, and a lead
+modelled on a lagging plant is a positive feedback there (measured: the collective
+rate-saturated 74 % of a hover reposition).
 
 The slow loop's force inversion (cascaded INDI, Smeur, de Croon and Chu 2018, there on the
 thrust of a multirotor): the in-plane specific forces Fx/m, Fy/m of Eq. 26 are taken as
@@ -72,7 +86,7 @@ from typing import Sequence
 import numpy as np
 
 from .lowpass import LowPass2
-from .state import CONTROL_SIZE
+from .state import COL, CONTROL_SIZE, PED
 from .vehicle import VehicleParams
 
 #: DERIVATIVES indices of the control derivatives (heli_common.vehicle)
@@ -105,14 +119,24 @@ class SyncFilter:
     them on /heli/actuators, stamped at the step's end) in time order; ``u_f`` is then the
     filtered position that goes with the angular acceleration measured at that stamp."""
 
-    def __init__(self, cutoff_hz: float, dt: float, cyclic_lag_s: float = 0.0):
+    def __init__(self, cutoff_hz: float, dt: float, cyclic_lag_s: float = 0.0,
+                 leads: dict[int, tuple[float, float]] | None = None):
         """cutoff_hz: the navigation filter's accel_filter_hz [Hz]; dt: plant step [s];
         cyclic_lag_s: the rotor's moment lag behind the cyclic [s] (0: none), a first-order
-        lag on the two cyclic channels, discretised exactly for the held positions."""
+        lag on the two cyclic channels; leads: {channel (CONTROL_NAMES index): (ratio [-],
+        tau [s])}, the response's lead over its quasi-static value while an inflow settles,
+        (1 + ratio tau s) / (1 + tau s) = ratio + (1 - ratio) / (1 + tau s) on that channel
+        (the collective's and the pedal's: heli_plant.rotor.inflow_leads; a ratio of 1 or a
+        tau of 0: none). Each lag is discretised exactly for the held positions."""
         self._lp = LowPass2(cutoff_hz, CONTROL_SIZE)
         self._lp.set_step(dt)
         self._a = math.exp(-dt / cyclic_lag_s) if cyclic_lag_s > 0.0 else 0.0
         self._lagged: list[float] | None = None
+        #: (channel, ratio, exp(-dt / tau)) of each lead in force
+        self._leads = [(int(ch), float(r), math.exp(-dt / tau))
+                       for ch, (r, tau) in sorted((leads or {}).items())
+                       if tau > 0.0 and r != 1.0]
+        self._lead_state: list[float] | None = None
         self.fed = 0  #: positions fed so far
 
     def feed(self, u_act: Sequence[float]) -> None:
@@ -125,6 +149,13 @@ class SyncFilter:
             y[0] = a * y[0] + (1.0 - a) * u[0]
             y[1] = a * y[1] + (1.0 - a) * u[1]
             u[0], u[1] = y
+        if self._leads:
+            if self._lead_state is None:  # at rest on the first one
+                self._lead_state = [u[ch] for ch, _, _ in self._leads]
+            z = self._lead_state
+            for i, (ch, r, a) in enumerate(self._leads):
+                z[i] = a * z[i] + (1.0 - a) * u[ch]
+                u[ch] = r * u[ch] + (1.0 - r) * z[i]
         self._lp.step(np.asarray(u))
         self.fed += 1
 
@@ -134,6 +165,13 @@ class SyncFilter:
         if not self.fed:
             raise RuntimeError('SyncFilter: no actuator position fed yet')
         return tuple(self._lp.z[0].tolist())
+
+
+def sync_leads(slow_gains, fast_gains) -> dict[int, tuple[float, float]]:
+    """The leads the synchronisation models (:class:`SyncFilter`'s ``leads``): the
+    collective's of the slow loop's gains (heli_slow_ctrl.law.SlowGains.collective_lead)
+    and the pedal's of the fast loop's (heli_fast_ctrl.law.FastGains.pedal_lead)."""
+    return {COL: tuple(slow_gains.collective_lead), PED: tuple(fast_gains.pedal_lead)}
 
 
 def moment_effectiveness(mapping: VehicleParams, speed_mps: float) -> np.ndarray:

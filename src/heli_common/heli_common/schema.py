@@ -283,6 +283,14 @@ PARAMS: tuple[Param, ...] = tuple([
     Param('indi.effectiveness_scale', 'double', '-', "inversion indi: factor on the mapping's "
           'Z_delta_c in the collective increment (see the fast loop\'s)', _SLOW, PRESET,
           lo=0.1, hi=10.0, read_only=True),
+    Param('indi.collective_lead_ratio', 'double', '-', "inversion indi: the collective's "
+          'vertical force with the inflow frozen over the settled one (1 + a sigma / (16 '
+          'lambda) in hover, heli_plant.rotor.inflow_leads), modelled in the synchronisation '
+          'of the actuator positions: (1 + ratio tau s) / (1 + tau s); 1: none', _SLOW, PRESET,
+          lo=0.1, hi=10.0, read_only=True),
+    Param('indi.collective_lead_time_s', 'double', 's', "inversion indi: that lead's tau, "
+          "the main rotor's inflow time constant; 0: none", _SLOW, PRESET, lo=0.0, hi=1.0,
+          read_only=True),
     Param('accel_feedforward', 'bool', '-', 'feed the path acceleration forward into U',
           _SLOW, PRESET),
     Param('attitude_feedforward', 'bool', '-', "give the fast loop the path attitude's "
@@ -322,6 +330,13 @@ PARAMS: tuple[Param, ...] = tuple([
           'behind the cyclic (flapping, 16 / (Lock number x rotor speed)), modelled in the '
           "synchronisation of the actuator positions with the measured acceleration; 0: none",
           ('heli_fast_ctrl',), PRESET, lo=0.0, hi=1.0, read_only=True),
+    Param('indi.pedal_lead_ratio', 'double', '-', "inversion indi: the pedal's yaw moment "
+          "with the tail rotor's inflow frozen over the settled one, modelled in the "
+          "synchronisation as the collective's (heli_slow_ctrl); 1: none",
+          ('heli_fast_ctrl',), PRESET, lo=0.1, hi=10.0, read_only=True),
+    Param('indi.pedal_lead_time_s', 'double', 's', "inversion indi: that lead's tau, the "
+          "tail rotor's inflow time constant; 0: none", ('heli_fast_ctrl',), PRESET, lo=0.0,
+          hi=1.0, read_only=True),
     Param('indi.effectiveness_scale', 'double_array', '-', 'inversion indi: factors [roll, '
           "pitch, yaw] on the mapping's control effectiveness in the increments: the "
           'increments loop through the actuators diverges where the plant has more than twice '

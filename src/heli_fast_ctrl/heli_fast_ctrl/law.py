@@ -52,6 +52,10 @@ class FastGains:
     effectiveness_scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
     #: the NLMS step of the effectiveness estimate (0: none, the scale fixed)
     adaptation_gain: float = 0.0
+    #: the pedal's yaw-moment lead over its quasi-static value while the tail rotor's
+    #: inflow settles, (ratio [-], time constant [s]), that the synchronisation models
+    #: (heli_common.indi.SyncFilter; (1, 0): none)
+    pedal_lead: tuple[float, float] = (1.0, 0.0)
 
     @classmethod
     def from_parameters(cls, values: dict) -> 'FastGains':
@@ -61,7 +65,9 @@ class FastGains:
         indi = {'incremental': values['inversion'] == 'indi',
                 'cyclic_lag_s': values['indi.cyclic_lag_s'],
                 'effectiveness_scale': tuple(values['indi.effectiveness_scale']),
-                'adaptation_gain': values['indi.adaptation_gain']}
+                'adaptation_gain': values['indi.adaptation_gain'],
+                'pedal_lead': (values['indi.pedal_lead_ratio'],
+                               values['indi.pedal_lead_time_s'])}
         if values['axes.enabled']:
             return cls(kp, kd, tuple(values['axes.kp']), tuple(values['axes.kd']), **indi)
         return cls(kp, kd, **indi)

@@ -845,18 +845,11 @@ def _body_response(y, ctrl, att, params, wind):
     return np.array([fx, fy, fz, xd[P], xd[Q], xd[R], xd[A1], xd[B1], xd[LAM0], xd[LAMT]])
 
 
-def linearize(params: RotorParams, x: Sequence[float], u: Sequence[float],
-              wind: Sequence[float] = (0.0, 0.0, 0.0), quasi_static: bool = True,
-              rel_step: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
-    """Central-difference Jacobians of the body response about (x, u).
-
-    Outputs (rows): Fx/m, Fy/m, Fz/m [m/s^2; FRD], p_dot, q_dot, r_dot [rad/s^2; FRD];
-    inputs: columns of A: u, v, w [m/s; FRD air-relative], p, q, r [rad/s]; of B: the four
-    controls [rad]. quasi_static: the rotor states (flapping, both inflows) are eliminated
-    by residualisation (their derivatives set to zero: the limit of vanishing flapping and
-    inflow time constants); else they are held at their trim values (instantaneous).
-    Returns (A (6, 6), B (6, 4)).
-    """
+def _response_jacobians(params: RotorParams, x: Sequence[float], u: Sequence[float],
+                        wind: Sequence[float], rel_step: float) -> tuple[np.ndarray, np.ndarray]:
+    """Central-difference Jacobians (10 x 10, 10 x 4) of the body response and the rotor
+    states' derivatives (rows: Fx/m, Fy/m, Fz/m, p_dot, q_dot, r_dot, a1', b1', lam0',
+    lamT') with respect to (u, v, w, p, q, r, a1, b1, lam0, lamT) and the four controls."""
     x = np.asarray(x, dtype=float)
     att = tuple(x[Q0:Q3 + 1])
     rot = R_NB(*att)
@@ -881,6 +874,22 @@ def linearize(params: RotorParams, x: Sequence[float], u: Sequence[float],
         cp[j] += h
         cm[j] -= h
         ju[:, j] = (f(y0, cp) - f(y0, cm)) / (2 * h)
+    return jy, ju
+
+
+def linearize(params: RotorParams, x: Sequence[float], u: Sequence[float],
+              wind: Sequence[float] = (0.0, 0.0, 0.0), quasi_static: bool = True,
+              rel_step: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
+    """Central-difference Jacobians of the body response about (x, u).
+
+    Outputs (rows): Fx/m, Fy/m, Fz/m [m/s^2; FRD], p_dot, q_dot, r_dot [rad/s^2; FRD];
+    inputs: columns of A: u, v, w [m/s; FRD air-relative], p, q, r [rad/s]; of B: the four
+    controls [rad]. quasi_static: the rotor states (flapping, both inflows) are eliminated
+    by residualisation (their derivatives set to zero: the limit of vanishing flapping and
+    inflow time constants); else they are held at their trim values (instantaneous).
+    Returns (A (6, 6), B (6, 4)).
+    """
+    jy, ju = _response_jacobians(params, x, u, wind, rel_step)
     a, b = jy[:6, :6], ju[:6]
     if quasi_static:
         a_rs, a_sr, a_ss, b_s = jy[:6, 6:], jy[6:, :6], jy[6:, 6:], ju[6:]
@@ -907,6 +916,38 @@ def stability_derivatives(params: RotorParams, speed_mps: float,
     }
     assert tuple(out) == DERIVATIVE_NAMES
     return {k: float(v) for k, v in out.items()}
+
+
+def inflow_leads(params: RotorParams, speed_mps: float) -> dict[str, tuple[float, float]]:
+    """How the collective's vertical force and the pedal's yaw moment lead their
+    quasi-static values while the inflows settle, at the trim of an airspeed [m/s]:
+    ``{'collective': (ratio, time_s), 'pedal': (ratio, time_s)}``, each the first-order
+    lead-lag (1 + ratio tau s) / (1 + tau s) from the servo position to the response over
+    its quasi-static derivative: ratio [-] the response with the inflow frozen over the
+    settled one (1 + a sigma / (16 lambda) in hover), tau [s] the inflow mode's time
+    constant (the main rotor's with the flapping residualised; the tail rotor's own). Exact
+    for the linearised rotor: one inflow state per channel."""
+    x, u = trim(params, speed_mps)
+    jy, ju = _response_jacobians(params, x, u, (0.0, 0.0, 0.0), 1e-6)
+    flap, out = [6, 7], {}
+    for name, row, ctrl, lam in (('collective', 2, COL, 8), ('pedal', 5, PED, 9)):
+        keep = flap if name == 'collective' else []
+        # flapping residualised (collective), the inflow frozen: the leading response
+        if keep:
+            sol = np.linalg.solve(jy[np.ix_(keep, keep)], ju[keep, ctrl])
+            lead = ju[row, ctrl] - jy[row, keep] @ sol
+            a_ll = jy[lam, lam] - jy[lam, keep] @ np.linalg.solve(jy[np.ix_(keep, keep)],
+                                                                  jy[keep, lam])
+        else:
+            lead, a_ll = ju[row, ctrl], jy[lam, lam]
+        fast = [6, 7, 8, 9]
+        settled = ju[row, ctrl] - jy[row, fast] @ np.linalg.solve(jy[np.ix_(fast, fast)],
+                                                                  ju[fast, ctrl])
+        if not a_ll < 0.0:
+            raise ValueError(f'inflow_leads: the {name} channel\'s inflow mode is not stable '
+                             f'at {speed_mps:g} m/s ({a_ll:g} 1/s)')
+        out[name] = (float(lead / settled), float(-1.0 / a_ll))
+    return out
 
 
 # --------------------------------------------------------------------------- loading
@@ -993,6 +1034,6 @@ def load_rotor_vehicle(path: str | os.PathLike) -> tuple[VehicleParams, RotorPar
 
 __all__ = ['RotorParams', 'EXT_SIZE', 'EXT_NAMES', 'derivatives', 'rk4_step', 'outputs',
            'servo_step', 'servo_transition', 'Delay', 'plant_step', 'ground_contact',
-           'trim', 'trim_report', 'linearize', 'stability_derivatives', 'state13',
-           'quaternion_from_euler', 'euler_from_quaternion', 'R_NB', 'load_rotor_vehicle',
-           'rotor_from_section', 'ConfigError']
+           'trim', 'trim_report', 'linearize', 'stability_derivatives', 'inflow_leads',
+           'state13', 'quaternion_from_euler', 'euler_from_quaternion', 'R_NB',
+           'load_rotor_vehicle', 'rotor_from_section', 'ConfigError']

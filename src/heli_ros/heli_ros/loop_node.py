@@ -364,10 +364,18 @@ class ControllerNode(LoopNode):
         from sensor_msgs.msg import JointState
 
         from heli_common.indi import SyncFilter
+        from heli_common.state import COL, PED
         self._plant_ns = plant_ns = self.period_ns('rates.plant_hz')
-        # (the slow loop reads only the collective, which has no lag: its filter has none)
-        self.sync = SyncFilter(self.params['accel_filter_hz'], plant_ns * 1e-9,
-                               self.params.get('indi.cyclic_lag_s', 0.0))
+        # each loop models the lags of the channels it reads: the fast loop the cyclic's
+        # flapping and the pedal's inflow, the slow loop the collective's inflow
+        p = self.params
+        if 'indi.cyclic_lag_s' in p:
+            lag, leads = p['indi.cyclic_lag_s'], {PED: (p['indi.pedal_lead_ratio'],
+                                                         p['indi.pedal_lead_time_s'])}
+        else:
+            lag, leads = 0.0, {COL: (p['indi.collective_lead_ratio'],
+                                     p['indi.collective_lead_time_s'])}
+        self.sync = SyncFilter(p['accel_filter_hz'], plant_ns * 1e-9, lag, leads)
         self.nav_accel = inputs.StampBuffer(keep=50)
         self.actuators = inputs.StampBuffer(keep=400)
         self._fed_ns = -1  # the newest actuator stamp fed to the filter [ns]

@@ -116,6 +116,10 @@ class SlowGains:
     max_accel_longitudinal: float | None = None
     max_accel_lateral: float | None = None
     braking: float | None = None
+    #: the collective's vertical-force lead over its quasi-static value while the inflow
+    #: settles, (ratio [-], time constant [s]), that the synchronisation models
+    #: (heli_common.indi.SyncFilter; (1, 0): none)
+    collective_lead: tuple[float, float] = (1.0, 0.0)
 
     @classmethod
     def from_parameters(cls, values: dict) -> 'SlowGains':
@@ -134,7 +138,9 @@ class SlowGains:
                    values['inversion'] == 'indi', values['indi.effectiveness_scale'],
                    values['priority.longitudinal_mps2'] if on else None,
                    values['priority.lateral_mps2'] if on else None,
-                   values['priority.braking_mps2'] if on else None)
+                   values['priority.braking_mps2'] if on else None,
+                   (values['indi.collective_lead_ratio'],
+                    values['indi.collective_lead_time_s']))
 
 
 @dataclass(frozen=True)
