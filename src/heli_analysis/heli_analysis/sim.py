@@ -49,7 +49,7 @@ from heli_common.state import CONTROL_SIZE
 from heli_fast_ctrl.law import effectiveness_estimator, fast_tick
 from heli_nav.navigator import Navigator
 from heli_plant.atmosphere import Atmosphere
-from heli_plant.model import NonFiniteStateError, SimulatedPlant
+from heli_plant.model import NonFiniteStateError, SimulatedPlant, check_finite
 from heli_plant.sensors import SensorSuite
 from heli_slow_ctrl.law import slow_tick
 from heli_traj.planner import planner_of
@@ -156,10 +156,8 @@ def simulate(settings: Settings, duration_s: float | None = None) -> SimResult:
                 raise NonFiniteStateError(t, i, float(x[i]))
             out = nav.step(readings)
             xc = out.x.tolist() if out.valid else None  # (the laws run on floats)
-            if xc is not None and not isfinite(sum(xc)):
-                # the filter diverged (a plant beyond what its IMU holds): lost, as a state
-                i = next(j for j, v in enumerate(xc) if not isfinite(v))
-                raise NonFiniteStateError(t, i, xc[i], 'navigation estimate')
+            if xc is not None:  # a diverged filter (a plant beyond what its IMU holds)
+                check_finite(t, xc, 'navigation estimate')
             if sync is not None:
                 indi_meas = Measured(tuple(out.angular_accel.tolist()),
                                     tuple(out.specific_force.tolist()), sync.u_f)

@@ -51,14 +51,15 @@ def rk4_step(t: float, x: Sequence[float], u: Sequence[float], dt: float,
     return out
 
 
-def check_finite(t: float, x: Sequence[float]) -> None:
+def check_finite(t: float, x: Sequence[float], what: str = 'state') -> None:
     """Raise NonFiniteStateError naming the first non-finite state at time t [s] (a NaN or
-    an infinity anywhere makes the plain sum non-finite; so does a state beyond 1e308)."""
+    an infinity anywhere makes the plain sum non-finite; so does a state beyond 1e308);
+    what: whose state it is (NonFiniteStateError's)."""
     if not math.isfinite(sum(x)):
         for i, v in enumerate(x):
             if not math.isfinite(v):
-                raise NonFiniteStateError(t, i, v)
-        raise NonFiniteStateError(t, int(np.argmax(np.abs(x))), math.inf)
+                raise NonFiniteStateError(t, i, v, what)
+        raise NonFiniteStateError(t, int(np.argmax(np.abs(x))), math.inf, what)
 
 
 @dataclass(frozen=True)

@@ -931,15 +931,13 @@ def inflow_leads(params: RotorParams, speed_mps: float) -> dict[str, tuple[float
     jy, ju = _response_jacobians(params, x, u, (0.0, 0.0, 0.0), 1e-6)
     flap, out = [6, 7], {}
     for name, row, ctrl, lam in (('collective', 2, COL, 8), ('pedal', 5, PED, 9)):
-        keep = flap if name == 'collective' else []
         # flapping residualised (collective), the inflow frozen: the leading response
-        if keep:
-            sol = np.linalg.solve(jy[np.ix_(keep, keep)], ju[keep, ctrl])
-            lead = ju[row, ctrl] - jy[row, keep] @ sol
-            a_ll = jy[lam, lam] - jy[lam, keep] @ np.linalg.solve(jy[np.ix_(keep, keep)],
-                                                                  jy[keep, lam])
-        else:
-            lead, a_ll = ju[row, ctrl], jy[lam, lam]
+        lead, a_ll = ju[row, ctrl], jy[lam, lam]
+        if name == 'collective':
+            sol = np.linalg.solve(jy[np.ix_(flap, flap)],
+                                  np.column_stack([ju[flap, ctrl], jy[flap, lam]]))
+            lead -= jy[row, flap] @ sol[:, 0]
+            a_ll -= jy[lam, flap] @ sol[:, 1]
         fast = [6, 7, 8, 9]
         settled = ju[row, ctrl] - jy[row, fast] @ np.linalg.solve(jy[np.ix_(fast, fast)],
                                                                   ju[fast, ctrl])
