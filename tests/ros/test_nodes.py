@@ -530,11 +530,12 @@ def test_colcon_build_installs_each_executable_under_lib_pkg(tmp_path):
                 p.kill()
                 pytest.fail(f'{exe} not up within {STARTUP_S} s: {"".join(seen)}')
         p.send_signal(signal.SIGINT)
-        assert p.wait(timeout=10) == 0, ''.join(seen)
+        rc = p.wait(timeout=10)
         reader.join(timeout=10)  # (it ends with the output)
         while not lines.empty():
             seen.append(lines.get())
-        text = ''.join(seen)
+        text = ''.join(seen)  # (all of it: what the node said after the SIGINT too)
+        assert rc == 0, text
         assert 'parameter defaults from' in text and str(inst) in text, text
 
 
